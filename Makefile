@@ -1,0 +1,33 @@
+# Two commands for a fresh machine: `make run` (install + the main job) and `make test` (install + all tests).
+PYTHON ?= python3.11
+VENV := .venv
+PY := $(VENV)/bin/python
+PACKAGES := hk_common hk_sim hk_h1 hk_prepost hk_h2
+STAMP := $(VENV)/.installed
+
+.PHONY: setup run test bench reproduce clean
+
+setup: $(STAMP)
+
+# Re-installs only when the pins or a package's metadata change; a half-made venv is removed, not reused.
+$(STAMP): requirements.txt $(foreach p,$(PACKAGES),src/$(p)/setup.py src/$(p)/package.xml)
+	@test -x $(PY) || { rm -rf $(VENV) && $(PYTHON) -m venv $(VENV); }
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
+		$(foreach p,$(PACKAGES),-e src/$(p))
+	@touch $@
+
+run: setup
+	$(PY) scripts/run_graph.py
+
+test: setup
+	$(PY) -m pytest -q tests
+
+bench: setup
+	$(PY) scripts/bench.py
+
+reproduce: setup
+	$(PY) scripts/reproduce.py
+
+clean:
+	rm -rf $(VENV) runs build install log ros_ws/build ros_ws/install ros_ws/log

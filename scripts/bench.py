@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""The project's benchmark: measures side by side in one run and prints a table; writes JSON too.
+
+    python scripts/bench.py [--steps N] [--repeats R] [--json FILE] [--only NAME ...]
+
+Each figure is the median of R repeats, every repeat measured in the same process one after another, so ratios
+compare like with like on a shared, noisy machine. It is not a test: it asserts nothing and prints targets beside
+the figures.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from hk_common.config import build
+from hk_sim.config import SimConfig
+from hk_sim.world import Simulator, servo
+
+BENCHES = {}
+
+
+def bench(fn):
+    BENCHES[fn.__name__] = fn
+    return fn
+
+
+def timed(fn, repeats: int) -> float:
+    """Median wall time in seconds of ``fn()`` over ``repeats`` calls."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def commands(steps: int) -> np.ndarray:
+    k = np.arange(steps)[:, None]
+    return np.tanh(np.sin(0.05 * k + np.arange(4)))
+
+
+@bench
+def simulator(args) -> dict:
+    """Control steps per second: the simulator core against bare stepping of the same world and servo."""
+    cfg = SimConfig()
+    cmds = commands(args.steps)
+    sim = Simulator(cfg)
+
+    def core():
+        sim.reset(0)
+        for c in cmds:
+            sim.step(c)
+
+    def bare():
+        # The same world and the same wheel servo (it is part of the physics), without the core's checks,
+        # defect, noise and observation.
+        sim.reset(0)
+        for c in cmds:
+            servo(sim.client, sim.robot, c * cfg.wheel_speed, cfg.motor_gain, cfg.max_torque, cfg.substeps)
+
+    t_core, t_bare = [], []
+    for _ in range(args.repeats):       # interleaved, so drifts of the machine hit both alike
+        t_core.append(timed(core, 1))
+        t_bare.append(timed(bare, 1))
+    sim.close()
+    core_rate = args.steps / statistics.median(t_core)
+    bare_rate = args.steps / statistics.median(t_bare)
+    return {"core_steps_per_s": core_rate, "bare_steps_per_s": bare_rate,
+            "core_overhead": bare_rate / core_rate - 1.0, "control_step_us": 1e6 / core_rate,
+            "target": "core overhead <= 10 % over bare stepping"}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=2000, help="control steps per measurement (default 2000)")
+    ap.add_argument("--repeats", type=int, default=5, help="repeats per figure, the median is kept (default 5)")
+    ap.add_argument("--json", type=Path, default=Path("runs/bench.json"), help="where to write the figures")
+    ap.add_argument("--only", nargs="*", choices=sorted(BENCHES), help="run only these benchmarks")
+    args = ap.parse_args(argv)
+    results = {"machine": {"python": sys.version.split()[0], "platform": platform.platform(),
+                           "cpus": __import__("os").cpu_count()}}
+    for name, fn in BENCHES.items():
+        if args.only and name not in args.only:
+            continue
+        results[name] = fn(args)
+        print(f"\n[{name}] {fn.__doc__.strip()}")
+        for key, value in results[name].items():
+            shown = f"{value:,.3f}" if isinstance(value, float) else str(value)
+            print(f"  {key:<28} {shown}")
+    args.json.parent.mkdir(parents=True, exist_ok=True)
+    args.json.write_text(json.dumps(results, indent=2))
+    print(f"\nwrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,152 @@
+"""Declarative, validated configuration shared by the cores and their ROS nodes.
+
+A core's configuration is a frozen dataclass whose fields are declared with :func:`param`. The same declaration
+gives the default, the description and the allowed range to three users: :func:`build` (a mapping from a YAML file
+or a dict), the ROS node (``declare_parameter`` with a descriptor) and the documentation. Cross-field rules live in
+the dataclass's ``validate`` method and raise :class:`ConfigError`.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from collections.abc import Mapping, Sequence
+
+
+class ConfigError(ValueError):
+    """A configuration value is unknown, of the wrong type or out of range. The message names the key."""
+
+
+def param(default, description: str, *, lo=None, hi=None, lo_open: bool = False, choices=None,
+          length: int | None = None, multiple_of: int | None = None):
+    """Declare one configuration field.
+
+    lo/hi bound a number (or every entry of a number list); lo_open makes the lower bound strict. choices restricts
+    a string. length fixes the length of a list, multiple_of requires its length to be a multiple of a number.
+    """
+    meta = dict(description=description, lo=lo, hi=hi, lo_open=lo_open, choices=choices, length=length,
+                multiple_of=multiple_of)
+    return dataclasses.field(default=default, metadata=meta)
+
+
+@dataclasses.dataclass(frozen=True)
+class FieldSpec:
+    name: str
+    kind: type  # float, int, bool, str, or tuple (a list of floats)
+    default: object
+    description: str
+    lo: float | None
+    hi: float | None
+    lo_open: bool
+    choices: tuple | None
+    length: int | None
+    multiple_of: int | None
+
+    def describe_range(self) -> str:
+        parts = []
+        if self.lo is not None or self.hi is not None:
+            lo = "-inf" if self.lo is None else f"{self.lo:g}"
+            hi = "inf" if self.hi is None else f"{self.hi:g}"
+            parts.append(f"{'(' if self.lo_open else '['}{lo}, {hi}]")
+        if self.choices:
+            parts.append("one of " + ", ".join(map(str, self.choices)))
+        if self.length:
+            parts.append(f"length {self.length}")
+        if self.multiple_of:
+            parts.append(f"length a multiple of {self.multiple_of}")
+        return "; ".join(parts)
+
+
+def specs(cls) -> list[FieldSpec]:
+    """The field declarations of a configuration dataclass, in declaration order."""
+    hints = typing.get_type_hints(cls)
+    out = []
+    for f in dataclasses.fields(cls):
+        hint = hints[f.name]
+        kind = tuple if typing.get_origin(hint) is tuple else hint
+        m = f.metadata
+        out.append(FieldSpec(f.name, kind, f.default, m.get("description", ""), m.get("lo"), m.get("hi"),
+                             m.get("lo_open", False), m.get("choices"), m.get("length"), m.get("multiple_of")))
+    return out
+
+
+def _check_number(spec: FieldSpec, value, where: str) -> None:
+    if not math.isfinite(value):
+        raise ConfigError(f"{where}: '{spec.name}' must be finite, got {value!r}")
+    if spec.lo is not None and (value < spec.lo or (spec.lo_open and value == spec.lo)):
+        raise ConfigError(f"{where}: '{spec.name}' = {value!r} is out of range {spec.describe_range()}")
+    if spec.hi is not None and value > spec.hi:
+        raise ConfigError(f"{where}: '{spec.name}' = {value!r} is out of range {spec.describe_range()}")
+
+
+def coerce(spec: FieldSpec, value, where: str = "config"):
+    """Check one value against its declaration and return it in its canonical type."""
+    def wrong(expected):
+        return ConfigError(f"{where}: '{spec.name}' must be {expected}, got {type(value).__name__} {value!r}")
+
+    if spec.kind is bool:
+        if not isinstance(value, bool):
+            raise wrong("true or false")
+        return value
+    if spec.kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise wrong("an integer")
+        _check_number(spec, value, where)
+        return value
+    if spec.kind is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise wrong("a number")
+        value = float(value)
+        _check_number(spec, value, where)
+        return value
+    if spec.kind is str:
+        if not isinstance(value, str):
+            raise wrong("a string")
+        if spec.choices and value not in spec.choices:
+            raise ConfigError(f"{where}: '{spec.name}' = {value!r} is not {spec.describe_range()}")
+        return value
+    # a list of numbers
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence) and not hasattr(value, "tolist"):
+        raise wrong("a list of numbers")
+    items = list(value.tolist() if hasattr(value, "tolist") else value)
+    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in items):
+        raise wrong("a list of numbers")
+    if spec.length is not None and len(items) != spec.length:
+        raise ConfigError(f"{where}: '{spec.name}' must have {spec.length} entries, got {len(items)}")
+    if spec.multiple_of and (not items or len(items) % spec.multiple_of):
+        raise ConfigError(f"{where}: '{spec.name}' must have a non-zero multiple of {spec.multiple_of} entries, "
+                          f"got {len(items)}")
+    items = tuple(float(v) for v in items)
+    for v in items:
+        _check_number(spec, v, where)
+    return items
+
+
+def build(cls, mapping: Mapping | None = None, where: str = "config"):
+    """Make a validated ``cls`` from a mapping; unknown keys, wrong types and bad values raise ConfigError."""
+    mapping = dict(mapping or {})
+    by_name = {s.name: s for s in specs(cls)}
+    unknown = sorted(set(mapping) - set(by_name))
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; "
+                          f"known keys: {', '.join(by_name)}")
+    values = {name: coerce(by_name[name], v, where) for name, v in mapping.items()}
+    cfg = cls(**values)
+    validate = getattr(cfg, "validate", None)
+    if validate is not None:
+        try:
+            validate()
+        except ConfigError as err:
+            raise ConfigError(f"{where}: {err}") from None
+    return cfg
+
+
+def updated(cfg, changes: Mapping, where: str = "config"):
+    """A validated copy of ``cfg`` with ``changes`` applied; ``cfg`` itself is left as it was."""
+    return build(type(cfg), {**as_dict(cfg), **dict(changes)}, where)
+
+
+def as_dict(cfg) -> dict:
+    """The configuration as a plain dict of YAML-friendly values (tuples become lists)."""
+    return {f.name: list(v) if isinstance(v := getattr(cfg, f.name), tuple) else v
+            for f in dataclasses.fields(cfg)}

@@ -1,0 +1,23 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>hk_h2</name>
+  <version>0.1.0</version>
+  <description>Goal-directed Q-learning over the pre/post-processing factors b, the goal task and the baselines</description>
+  <maintainer email="maintainers@homeokinesis-ros.org">homeokinesis-ros maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>hk_common</exec_depend>
+  <exec_depend>hk_h1</exec_depend>
+  <exec_depend>hk_prepost</exec_depend>
+  <exec_depend>hk_sim</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

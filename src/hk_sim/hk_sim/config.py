@@ -1,0 +1,74 @@
+"""Configuration of the simulated robot and arena (defaults: the authors' experiment)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from hk_common.config import ConfigError, param
+
+# (-10,-10), (10,10), (10,-10), (-10,10): a diagonal, a side, a diagonal, a side.
+PAPER_GOALS = (-10.0, -10.0, 10.0, 10.0, 10.0, -10.0, -10.0, 10.0)
+# centre x, centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
+PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3.0, 0.0, 10.0, 2.0, 3.0)
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    physics_dt: float = param(0.01, "physics step in s", lo=0.0, hi=0.1, lo_open=True)
+    substeps: int = param(10, "physics steps per control step", lo=1, hi=1000)
+    arena_size: float = param(32.0, "inner side of the square arena in m", lo=2.0, hi=1000.0)
+    wall_thickness: float = param(0.2, "wall thickness in m", lo=0.01, hi=10.0)
+    wall_height: float = param(0.5, "wall height in m", lo=0.05, hi=10.0)
+    goals: tuple[float, ...] = param(PAPER_GOALS, "goal positions x0, y0, x1, y1, ... in m (markers only, "
+                                     "no collision)", multiple_of=2)
+    obstacles_on: bool = param(True, "place the obstacle boxes")
+    obstacles: tuple[float, ...] = param(PAPER_OBSTACLES, "obstacle boxes cx, cy, sx, sy, ... in m",
+                                         multiple_of=4)
+    obstacle_height: float = param(1.0, "obstacle height in m", lo=0.05, hi=10.0)
+    start_x: float = param(0.0, "start position x in m")
+    start_y: float = param(0.0, "start position y in m")
+    start_yaw: float = param(0.0, "start heading in rad (0 = facing +x)", lo=-3.2, hi=3.2)
+    wheel_speed: float = param(15.0, "wheel rate in rad/s per unit command", lo=0.0, hi=1000.0, lo_open=True)
+    max_torque: float = param(1.5, "wheel motor torque limit in N m", lo=0.0, hi=1000.0, lo_open=True)
+    motor_gain: float = param(0.5, "wheel servo stiffness: torque = gain * (target - rate) in N m s/rad, "
+                              "clipped at max_torque", lo=0.0, hi=5.0, lo_open=True)
+    wheel_friction: float = param(3.0, "wheel-ground friction along the rolling direction (LpzRobots rubber: roughness 3)", lo=0.0, hi=10.0,
+                                  lo_open=True)
+    wheel_lateral_friction: float = param(0.2, "wheel-ground friction along the wheel axis (sideways skid); "
+                                          "at most wheel_friction", lo=0.0, hi=10.0, lo_open=True)
+    noise_strength: float = param(0.05, "coloured wheel-sensor noise strength sigma (0 = exact)", lo=0.0, hi=10.0)
+    noise_tau: float = param(0.1, "noise colour: n += sqrt(tau) sigma U(-1,1) - tau n", lo=0.0, hi=1.0,
+                             lo_open=True)
+    defect_time: float = param(-1.0, "time in s from which motor 1 (front right) is inverted; negative = never")
+    defect_motor: int = param(1, "index of the motor the defect inverts (0 FL, 1 FR, 2 RL, 3 RR)", lo=0, hi=3)
+
+    @property
+    def control_dt(self) -> float:
+        return self.physics_dt * self.substeps
+
+    @property
+    def goal_points(self) -> list[tuple[float, float]]:
+        return list(zip(self.goals[0::2], self.goals[1::2]))
+
+    @property
+    def obstacle_boxes(self) -> list[tuple[float, float, float, float]]:
+        if not self.obstacles_on:
+            return []
+        o = self.obstacles
+        return [tuple(o[i:i + 4]) for i in range(0, len(o), 4)]
+
+    def validate(self) -> None:
+        if self.wheel_lateral_friction > self.wheel_friction:
+            raise ConfigError("'wheel_lateral_friction' must not exceed 'wheel_friction'")
+        half = self.arena_size / 2
+        for name, (x, y) in [("start", (self.start_x, self.start_y))] + [
+                (f"goal {i}", g) for i, g in enumerate(self.goal_points)]:
+            if abs(x) >= half or abs(y) >= half:
+                raise ConfigError(f"'{'goals' if name != 'start' else 'start_x/start_y'}': {name} at "
+                                  f"({x:g}, {y:g}) lies outside the arena (inner half-size {half:g} m)")
+        for i, (cx, cy, sx, sy) in enumerate(self.obstacle_boxes):
+            if sx <= 0 or sy <= 0:
+                raise ConfigError(f"'obstacles': box {i} has a non-positive size ({sx:g} x {sy:g})")
+            if abs(cx) + sx / 2 > half or abs(cy) + sy / 2 > half:
+                raise ConfigError(f"'obstacles': box {i} at ({cx:g}, {cy:g}) reaches outside the arena")
+            if abs(self.start_x - cx) < sx / 2 + 0.5 and abs(self.start_y - cy) < sy / 2 + 0.5:
+                raise ConfigError(f"'obstacles': box {i} overlaps the start position")

@@ -1,0 +1,139 @@
+"""The simulator core: the Nimm4 robot in the arena, stepped by wheel commands. Imports no rclpy.
+
+``reset(seed)`` and ``step(commands)`` are the whole API; the batch runner and the ROS node both use it, so they
+produce the same observations for the same seed and commands.
+"""
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from .arena import build_arena
+from .config import SimConfig
+from .noise import ColouredNoise
+from .robot import WHEEL_NAMES, build_robot
+
+WHEELS = len(WHEEL_NAMES)
+
+
+class CommandError(ValueError):
+    """A wheel command vector has the wrong length or non-finite entries."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What the robot senses after a control step (``step`` counts control steps since reset)."""
+    step: int
+    time: float              # simulated time in s
+    wheel: np.ndarray        # x^R: the four wheel rates / wheel_speed, with noise and the defect applied
+    pose: np.ndarray         # x, y in m, yaw in rad (world frame, exact)
+    velocity: np.ndarray     # vx, vy in m/s (world frame), yaw rate in rad/s (exact)
+    contact: bool            # the robot touches a wall or an obstacle
+    defect: bool             # the motor defect is in force
+
+
+def check_commands(commands) -> np.ndarray:
+    """The commands as a float array of length 4, clipped to [-1, 1]; CommandError if malformed."""
+    cmd = np.asarray(commands, dtype=float)
+    if cmd.shape != (WHEELS,):
+        raise CommandError(f"expected {WHEELS} wheel commands ({', '.join(WHEEL_NAMES)}), got shape {cmd.shape}")
+    if not np.all(np.isfinite(cmd)):
+        raise CommandError(f"wheel commands must be finite, got {cmd.tolist()}")
+    return np.clip(cmd, -1.0, 1.0)
+
+
+def servo(client: int, robot: int, target_rates: np.ndarray, gain: float, max_torque: float, substeps: int) -> None:
+    """Step the physics ``substeps`` times under the wheel servo: before every physics step each wheel gets the
+    torque gain * (target - rate), clipped at +-max_torque, as a motor driver running at the physics rate would.
+
+    Bullet's own velocity motor is an infinitely stiff constraint instead; with it a wheel mounted the wrong way
+    round cancels its neighbour on the same side exactly, and the defect would leave the path unchanged.
+    """
+    joints = range(WHEELS)
+    targets = target_rates.tolist()
+    for _ in range(substeps):
+        states = p.getJointStates(robot, joints, physicsClientId=client)
+        torques = [min(max_torque, max(-max_torque, gain * (t - s[1]))) for t, s in zip(targets, states)]
+        p.setJointMotorControlArray(robot, joints, p.TORQUE_CONTROL, forces=torques, physicsClientId=client)
+        p.stepSimulation(physicsClientId=client)
+
+
+class Simulator:
+    """pybullet world of one robot. DIRECT (headless) by default; ``gui=True`` needs a display."""
+
+    def __init__(self, cfg: SimConfig | None = None, gui: bool = False):
+        self.cfg = cfg or SimConfig()
+        if gui and not os.environ.get("DISPLAY"):
+            raise RuntimeError("the pybullet GUI needs a display (DISPLAY is not set); run headless instead")
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        self._joints = list(range(WHEELS))
+        self._zeros = [0.0] * WHEELS
+        self._defect_sign = np.ones(WHEELS)
+        self._defect_sign[self.cfg.defect_motor] = -1.0
+        self.robot = self.arena = -1
+        self.step_count = 0
+
+    # -- episode -----------------------------------------------------------------------------------------------
+    def reset(self, seed: int) -> Observation:
+        """Rebuild the world from scratch (so every episode starts from the same state) and seed the noise."""
+        c, cfg = self.client, self.cfg
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(0, 0, -9.81, physicsClientId=c)
+        p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0, physicsClientId=c)
+        _, self.arena = build_arena(c, cfg)
+        self.robot = build_robot(c, cfg.start_x, cfg.start_y, cfg.start_yaw, cfg.wheel_friction,
+                                 cfg.wheel_lateral_friction)
+        # pybullet gives new joints a stiff default velocity motor; switch it off, `servo` replaces it.
+        p.setJointMotorControlArray(self.robot, self._joints, p.VELOCITY_CONTROL, forces=self._zeros,
+                                    physicsClientId=c)
+        self.noise = ColouredNoise(WHEELS, cfg.noise_strength, cfg.noise_tau, np.random.default_rng(seed))
+        self.step_count = 0
+        return self._observe(self._defect_active())
+
+    def step(self, commands) -> Observation:
+        """Apply wheel commands in [-1, 1] (clipped; FL, FR, RL, RR) for one control step."""
+        cmd = check_commands(commands)
+        defect = self._defect_active()
+        if defect:
+            cmd = cmd * self._defect_sign
+        servo(self.client, self.robot, cmd * self.cfg.wheel_speed, self.cfg.motor_gain, self.cfg.max_torque,
+              self.cfg.substeps)
+        self.step_count += 1
+        return self._observe(defect)
+
+    @property
+    def time(self) -> float:
+        return self.step_count * self.cfg.control_dt
+
+    def close(self) -> None:
+        if self.client >= 0 and p.isConnected(self.client):
+            p.disconnect(self.client)
+        self.client = -1
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- internals ---------------------------------------------------------------------------------------------
+    def _defect_active(self) -> bool:
+        return 0.0 <= self.cfg.defect_time <= self.time + 1e-9
+
+    def _observe(self, defect: bool) -> Observation:
+        c = self.client
+        rates = np.array([s[1] for s in p.getJointStates(self.robot, self._joints, physicsClientId=c)])
+        wheel = rates / self.cfg.wheel_speed
+        if defect:
+            wheel = wheel * self._defect_sign
+        wheel = wheel + self.noise.sample()
+        (x, y, _), orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
+        (vx, vy, _), (_, _, wz) = p.getBaseVelocity(self.robot, physicsClientId=c)
+        yaw = math.atan2(2.0 * (orn[3] * orn[2] + orn[0] * orn[1]), 1.0 - 2.0 * (orn[1] ** 2 + orn[2] ** 2))
+        contact = bool(p.getContactPoints(self.robot, self.arena, physicsClientId=c))
+        return Observation(self.step_count, self.time, wheel, np.array([x, y, yaw]), np.array([vx, vy, wz]),
+                           contact, defect)
