@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import statistics
 import sys
@@ -20,10 +21,13 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.config import build
+from hk_h1.homeokinetic import Homeokinetic, HomeokineticConfig
+from hk_prepost.framework import Framework, PrePost
 from hk_sim.config import SimConfig
 from hk_sim.world import Simulator, servo
 
 BENCHES = {}
+RESULTS: dict = {}
 
 
 def bench(fn):
@@ -43,7 +47,7 @@ def timed(fn, repeats: int) -> float:
 
 def commands(steps: int) -> np.ndarray:
     k = np.arange(steps)[:, None]
-    return np.tanh(np.sin(0.05 * k + np.arange(4)))
+    return np.tanh(np.sin(0.05 * k + np.arange(4))).tolist()
 
 
 @bench
@@ -63,7 +67,7 @@ def simulator(args) -> dict:
         # defect, noise and observation.
         sim.reset(0)
         for c in cmds:
-            servo(sim.client, sim.robot, c * cfg.wheel_speed, cfg.motor_gain, cfg.max_torque, cfg.substeps)
+            servo(sim.client, sim.robot, [v * cfg.wheel_speed for v in c], cfg.motor_gain, cfg.max_torque, cfg.substeps)
 
     t_core, t_bare = [], []
     for _ in range(args.repeats):       # interleaved, so drifts of the machine hit both alike
@@ -77,6 +81,30 @@ def simulator(args) -> dict:
             "target": "core overhead <= 10 % over bare stepping"}
 
 
+@bench
+def controller(args) -> dict:
+    """One H1 step plus pre/post-processing, beside the simulator's control step."""
+    rng = np.random.default_rng(0)
+    xs = rng.uniform(-1, 1, (args.steps, 4))
+    out = {}
+    for name, changes in [("h1_exact", {}), ("h1_finite_difference", {"gradient": "finite_difference"})]:
+        fw = Framework(Homeokinetic(4, 4, np.random.default_rng(0), build(HomeokineticConfig, {"buffersize": 1,
+                                                                                               **changes})),
+                       PrePost(4))
+
+        def loop():
+            for x in xs:
+                fw.prepost.request((1.0, 0.5, 1.0, 0.5))
+                fw.step(x)
+        out[f"{name}_step_us"] = 1e6 * timed(loop, args.repeats) / args.steps
+    sim_us = 1e6 / simulator(args)["core_steps_per_s"] if "simulator" not in RESULTS else \
+        RESULTS["simulator"]["control_step_us"]
+    out["sim_control_step_us"] = sim_us
+    out["h1_share_of_control_step"] = out["h1_exact_step_us"] / sim_us
+    out["target"] = "H1 + pre/post under 10 % of the control step"
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=2000, help="control steps per measurement (default 2000)")
@@ -84,8 +112,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=Path("runs/bench.json"), help="where to write the figures")
     ap.add_argument("--only", nargs="*", choices=sorted(BENCHES), help="run only these benchmarks")
     args = ap.parse_args(argv)
-    results = {"machine": {"python": sys.version.split()[0], "platform": platform.platform(),
-                           "cpus": __import__("os").cpu_count()}}
+    results = RESULTS
+    results["machine"] = {"python": sys.version.split()[0], "platform": platform.platform(),
+                          "cpus": os.cpu_count()}
     for name, fn in BENCHES.items():
         if args.only and name not in args.only:
             continue

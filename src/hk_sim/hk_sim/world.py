@@ -36,17 +36,21 @@ class Observation:
     defect: bool             # the motor defect is in force
 
 
-def check_commands(commands) -> np.ndarray:
-    """The commands as a float array of length 4, clipped to [-1, 1]; CommandError if malformed."""
-    cmd = np.asarray(commands, dtype=float)
-    if cmd.shape != (WHEELS,):
-        raise CommandError(f"expected {WHEELS} wheel commands ({', '.join(WHEEL_NAMES)}), got shape {cmd.shape}")
-    if not np.all(np.isfinite(cmd)):
-        raise CommandError(f"wheel commands must be finite, got {cmd.tolist()}")
-    return np.clip(cmd, -1.0, 1.0)
+def check_commands(commands) -> list[float]:
+    """The commands as 4 floats clipped to [-1, 1]; CommandError if malformed. (Plain floats: this runs at every
+    control step and numpy costs more than it saves on four numbers.)"""
+    try:
+        values = [float(v) for v in commands]
+    except (TypeError, ValueError):
+        raise CommandError(f"expected {WHEELS} numeric wheel commands, got {commands!r}") from None
+    if len(values) != WHEELS:
+        raise CommandError(f"expected {WHEELS} wheel commands ({', '.join(WHEEL_NAMES)}), got {len(values)}")
+    if not all(map(math.isfinite, values)):
+        raise CommandError(f"wheel commands must be finite, got {values}")
+    return [min(1.0, max(-1.0, v)) for v in values]
 
 
-def servo(client: int, robot: int, target_rates: np.ndarray, gain: float, max_torque: float, substeps: int) -> None:
+def servo(client: int, robot: int, target_rates: list[float], gain: float, max_torque: float, substeps: int) -> None:
     """Step the physics ``substeps`` times under the wheel servo: before every physics step each wheel gets the
     torque gain * (target - rate), clipped at +-max_torque, as a motor driver running at the physics rate would.
 
@@ -54,10 +58,9 @@ def servo(client: int, robot: int, target_rates: np.ndarray, gain: float, max_to
     round cancels its neighbour on the same side exactly, and the defect would leave the path unchanged.
     """
     joints = range(WHEELS)
-    targets = target_rates.tolist()
     for _ in range(substeps):
         states = p.getJointStates(robot, joints, physicsClientId=client)
-        torques = [min(max_torque, max(-max_torque, gain * (t - s[1]))) for t, s in zip(targets, states)]
+        torques = [min(max_torque, max(-max_torque, gain * (t - s[1]))) for t, s in zip(target_rates, states)]
         p.setJointMotorControlArray(robot, joints, p.TORQUE_CONTROL, forces=torques, physicsClientId=client)
         p.stepSimulation(physicsClientId=client)
 
@@ -72,8 +75,7 @@ class Simulator:
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         self._joints = list(range(WHEELS))
         self._zeros = [0.0] * WHEELS
-        self._defect_sign = np.ones(WHEELS)
-        self._defect_sign[self.cfg.defect_motor] = -1.0
+        self._defect_sign = [-1.0 if i == self.cfg.defect_motor else 1.0 for i in range(WHEELS)]
         self.robot = self.arena = -1
         self.step_count = 0
 
@@ -98,10 +100,9 @@ class Simulator:
         """Apply wheel commands in [-1, 1] (clipped; FL, FR, RL, RR) for one control step."""
         cmd = check_commands(commands)
         defect = self._defect_active()
-        if defect:
-            cmd = cmd * self._defect_sign
-        servo(self.client, self.robot, cmd * self.cfg.wheel_speed, self.cfg.motor_gain, self.cfg.max_torque,
-              self.cfg.substeps)
+        speed = self.cfg.wheel_speed
+        targets = [c * speed * s for c, s in zip(cmd, self._defect_sign)] if defect else [c * speed for c in cmd]
+        servo(self.client, self.robot, targets, self.cfg.motor_gain, self.cfg.max_torque, self.cfg.substeps)
         self.step_count += 1
         return self._observe(defect)
 
@@ -126,11 +127,13 @@ class Simulator:
 
     def _observe(self, defect: bool) -> Observation:
         c = self.client
-        rates = np.array([s[1] for s in p.getJointStates(self.robot, self._joints, physicsClientId=c)])
-        wheel = rates / self.cfg.wheel_speed
+        speed = self.cfg.wheel_speed
+        states = p.getJointStates(self.robot, self._joints, physicsClientId=c)
         if defect:
-            wheel = wheel * self._defect_sign
-        wheel = wheel + self.noise.sample()
+            wheel = np.array([st[1] * sign / speed for st, sign in zip(states, self._defect_sign)])
+        else:
+            wheel = np.array([st[1] / speed for st in states])
+        wheel += self.noise.sample()
         (x, y, _), orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
         (vx, vy, _), (_, _, wz) = p.getBaseVelocity(self.robot, physicsClientId=c)
         yaw = math.atan2(2.0 * (orn[3] * orn[2] + orn[0] * orn[1]), 1.0 - 2.0 * (orn[1] ** 2 + orn[2] ** 2))

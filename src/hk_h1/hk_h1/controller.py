@@ -1,0 +1,58 @@
+"""The controller interface of the project: a controller knows only x -> y (after LpzRobots' AbstractController).
+
+It is made with its sensor and motor counts, a seeded generator and a configuration; it knows nothing about
+robots, goals or ROS. The pre-/post-processing framework and every node wrap controllers through this interface.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+
+import numpy as np
+
+from hk_common.config import ConfigError, as_dict, build, updated
+
+
+class Controller(ABC):
+    """Base of all controllers. Subclasses set ``Config`` (a dataclass of hk_common.config params)."""
+
+    Config: type
+
+    def __init__(self, sensors: int, motors: int, rng: np.random.Generator, config=None):
+        if not (isinstance(sensors, int) and isinstance(motors, int)) or sensors < 1 or motors < 1:
+            raise ConfigError(f"{type(self).__name__}: sensor and motor counts must be positive integers, "
+                              f"got {sensors!r} and {motors!r}")
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError("rng must be a numpy.random.Generator (seed it from the run's config)")
+        self.sensors, self.motors, self.rng = sensors, motors, rng
+        self.config = config if config is not None else build(self.Config)
+        if not isinstance(self.config, self.Config):
+            raise TypeError(f"config must be a {self.Config.__name__}")
+
+    @abstractmethod
+    def step(self, x: np.ndarray) -> np.ndarray:
+        """Act on sensor vector x and learn from it; return the motor vector y."""
+
+    @abstractmethod
+    def step_no_learning(self, x: np.ndarray) -> np.ndarray:
+        """Act on x without changing any learned quantity."""
+
+    @abstractmethod
+    def state(self) -> dict[str, np.ndarray | float]:
+        """Internal quantities (matrices, errors, ...) as copies, for logging and plots."""
+
+    # -- parameters by name --------------------------------------------------------------------------------------
+    def params(self) -> dict:
+        return as_dict(self.config)
+
+    def set_params(self, changes: Mapping) -> None:
+        """Change parameters by name; on any bad value raise ConfigError and keep every old value."""
+        self.config = updated(self.config, changes, type(self).__name__)
+
+    def check_input(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.sensors,):
+            raise ValueError(f"{type(self).__name__}: expected {self.sensors} sensor values, got shape {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"{type(self).__name__}: sensor values must be finite, got {x.tolist()}")
+        return x
