@@ -19,8 +19,8 @@ setup(
     tests_require=['pytest'],
     entry_points={
         'console_scripts': [
-            'pre_node = hk_prepost.node:main_pre',
-            'post_node = hk_prepost.node:main_post',
+            'pre_node = hk_prepost.pre_node:main',
+            'post_node = hk_prepost.post_node:main',
         ],
     },
 )

@@ -32,7 +32,7 @@ def param(default, description: str, *, lo=None, hi=None, lo_open: bool = False,
 @dataclasses.dataclass(frozen=True)
 class FieldSpec:
     name: str
-    kind: type  # float, int, bool, str, or tuple (a list of floats)
+    kind: type  # float, int, bool, str, or tuple (a list of numbers of type elem)
     default: object
     description: str
     lo: float | None
@@ -41,6 +41,7 @@ class FieldSpec:
     choices: tuple | None
     length: int | None
     multiple_of: int | None
+    elem: type = float
 
     def describe_range(self) -> str:
         parts = []
@@ -64,9 +65,11 @@ def specs(cls) -> list[FieldSpec]:
     for f in dataclasses.fields(cls):
         hint = hints[f.name]
         kind = tuple if typing.get_origin(hint) is tuple else hint
+        elem = typing.get_args(hint)[0] if kind is tuple else float
         m = f.metadata
         out.append(FieldSpec(f.name, kind, f.default, m.get("description", ""), m.get("lo"), m.get("hi"),
-                             m.get("lo_open", False), m.get("choices"), m.get("length"), m.get("multiple_of")))
+                             m.get("lo_open", False), m.get("choices"), m.get("length"), m.get("multiple_of"),
+                             elem))
     return out
 
 
@@ -79,8 +82,9 @@ def _check_number(spec: FieldSpec, value, where: str) -> None:
         raise ConfigError(f"{where}: '{spec.name}' = {value!r} is out of range {spec.describe_range()}")
 
 
-def coerce(spec: FieldSpec, value, where: str = "config"):
-    """Check one value against its declaration and return it in its canonical type."""
+def coerce(spec: FieldSpec, value, where: str = "config", strict: bool = False):
+    """Check one value against its declaration and return it in its canonical type. ``strict`` refuses an
+    integer where a float is declared, as typed ROS parameters do (write 1300.0, not 1300)."""
     def wrong(expected):
         return ConfigError(f"{where}: '{spec.name}' must be {expected}, got {type(value).__name__} {value!r}")
 
@@ -96,6 +100,8 @@ def coerce(spec: FieldSpec, value, where: str = "config"):
     if spec.kind is float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise wrong("a number")
+        if strict and isinstance(value, int):
+            raise wrong(f"a floating-point number (ROS parameters are typed: write {value}.0)")
         value = float(value)
         _check_number(spec, value, where)
         return value
@@ -109,20 +115,25 @@ def coerce(spec: FieldSpec, value, where: str = "config"):
     if isinstance(value, (str, bytes)) or not isinstance(value, Sequence) and not hasattr(value, "tolist"):
         raise wrong("a list of numbers")
     items = list(value.tolist() if hasattr(value, "tolist") else value)
-    if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in items):
+    if spec.elem is int:
+        if any(isinstance(v, bool) or not isinstance(v, int) for v in items):
+            raise wrong("a list of integers")
+    elif any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in items):
         raise wrong("a list of numbers")
+    elif strict and any(isinstance(v, int) for v in items):
+        raise wrong("a list of floating-point numbers (ROS parameters are typed: write 1.0, not 1)")
     if spec.length is not None and len(items) != spec.length:
         raise ConfigError(f"{where}: '{spec.name}' must have {spec.length} entries, got {len(items)}")
     if spec.multiple_of and (not items or len(items) % spec.multiple_of):
         raise ConfigError(f"{where}: '{spec.name}' must have a non-zero multiple of {spec.multiple_of} entries, "
                           f"got {len(items)}")
-    items = tuple(float(v) for v in items)
+    items = tuple(spec.elem(v) for v in items)
     for v in items:
         _check_number(spec, v, where)
     return items
 
 
-def build(cls, mapping: Mapping | None = None, where: str = "config"):
+def build(cls, mapping: Mapping | None = None, where: str = "config", strict: bool = False):
     """Make a validated ``cls`` from a mapping; unknown keys, wrong types and bad values raise ConfigError."""
     mapping = dict(mapping or {})
     by_name = {s.name: s for s in specs(cls)}
@@ -130,7 +141,7 @@ def build(cls, mapping: Mapping | None = None, where: str = "config"):
     if unknown:
         raise ConfigError(f"{where}: unknown key(s) {', '.join(map(repr, unknown))}; "
                           f"known keys: {', '.join(by_name)}")
-    values = {name: coerce(by_name[name], v, where) for name, v in mapping.items()}
+    values = {name: coerce(by_name[name], v, where, strict) for name, v in mapping.items()}
     cfg = cls(**values)
     validate = getattr(cfg, "validate", None)
     if validate is not None:

@@ -6,6 +6,7 @@ import pybullet as p
 from .config import SimConfig
 
 GOAL_MARKER_RADIUS = 0.5
+WALL_FRICTION = 0.2
 
 
 def _boxes(cfg: SimConfig) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
@@ -34,6 +35,8 @@ def build_arena(client: int, cfg: SimConfig) -> tuple[int, int]:
                                       visualFramePositions=[b[0] for b in boxes],
                                       rgbaColors=[(0.55, 0.55, 0.6, 1)] * len(boxes), physicsClientId=client)
     arena = p.createMultiBody(0, shape, visual, physicsClientId=client)
+    # Smooth walls: a robot pressed against one can still turn away or slide along it.
+    p.changeDynamics(arena, -1, lateralFriction=WALL_FRICTION, physicsClientId=client)
     marker = p.createVisualShape(p.GEOM_SPHERE, radius=GOAL_MARKER_RADIUS, rgbaColor=(0.1, 0.7, 0.2, 0.8),
                                  physicsClientId=client)
     for gx, gy in cfg.goal_points:

@@ -23,6 +23,9 @@ WHEEL_OFFSETS = ((WHEEL_X, WHEEL_Y, WHEEL_Z), (WHEEL_X, -WHEEL_Y, WHEEL_Z),
                  (-WHEEL_X, WHEEL_Y, WHEEL_Z), (-WHEEL_X, -WHEEL_Y, WHEEL_Z))
 
 
+BODY_FRICTION = 0.5       # the chassis is plastic (LpzRobots' default substance), not rubber
+
+
 def build_robot(client: int, x: float, y: float, yaw: float, friction: float, lateral_friction: float) -> int:
     """Create the robot in ``client`` and return its body id; joints 0..3 are the wheels in WHEEL_NAMES order.
 
@@ -49,7 +52,7 @@ def build_robot(client: int, x: float, y: float, yaw: float, friction: float, la
         linkOrientations=[(0, 0, 0, 1)] * n, linkInertialFramePositions=[(0, 0, 0)] * n,
         linkInertialFrameOrientations=[(0, 0, 0, 1)] * n, linkParentIndices=[0] * n,
         linkJointTypes=[p.JOINT_REVOLUTE] * n, linkJointAxis=[(0, 1, 0)] * n, physicsClientId=client)
-    p.changeDynamics(robot, -1, lateralFriction=friction, physicsClientId=client)
+    p.changeDynamics(robot, -1, lateralFriction=BODY_FRICTION, physicsClientId=client)
     for link in range(n):
         # The wheel link frame spins about its y axis, so y stays the axle direction.
         p.changeDynamics(robot, link, lateralFriction=friction, rollingFriction=0.0, spinningFriction=0.0,

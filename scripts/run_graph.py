@@ -1,0 +1,84 @@
+#!/usr/bin/env python3
+"""Run one experiment through the ROS 2 node graph and write its run directory.
+
+With no argument it runs the paper's framework (paradigm p, config/paper.yaml) once, each node in its own process,
+in lock-step, and tells you where the results are. The run directory holds config.yaml (the complete parameters
+the nodes were started with), bag/ (every topic, rosbag2 + MCAP), trajectory.csv, q_tables.json, summary.json,
+trace.png and logs/ (one log per node).
+
+Exit status: 0 done, 1 the graph failed (a node died, discovery timed out), 2 bad configuration, 130 interrupted.
+"""
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+import time
+from pathlib import Path
+
+from hk_common.config import ConfigError
+from hk_h2.experiment import load_experiment
+from hk_h2.supervisor import GraphError, Supervisor
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", type=Path, default=ROOT / "config" / "paper.yaml",
+                    help="experiment parameters file (ROS 2 --params-file format); default config/paper.yaml")
+    ap.add_argument("--graph", type=Path, default=ROOT / "config" / "graph.yaml",
+                    help="graph description: which node runs from which module; default config/graph.yaml")
+    ap.add_argument("--paradigm", choices=("p", "h", "m"), help="override the config's paradigm: p framework, "
+                    "h pure homeokinesis, m manual motor primitives")
+    ap.add_argument("--seed", type=int, help="override the config's seed")
+    ap.add_argument("--steps", type=int, help="stop after this many control steps (default: the whole schedule)")
+    ap.add_argument("--composed", action="store_true", help="all nodes in one process on one executor")
+    ap.add_argument("--realtime", action="store_true", help="step at wall-clock rate instead of lock-step")
+    ap.add_argument("--factor", type=float, default=1.0, help="with --realtime: simulated s per wall-clock s")
+    ap.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID of the graph (default: first free from 100)")
+    ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>)")
+    ap.add_argument("--discovery-timeout", type=float, default=30.0, help="seconds to wait for all nodes")
+    ap.add_argument("--quiet", action="store_true", help="no progress lines")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    say = (lambda line: None) if args.quiet else (lambda line: print(line, flush=True))
+    try:
+        cfg = load_experiment(args.config, seed=args.seed if args.seed is not None else None,
+                              paradigm=args.paradigm) if args.seed is not None else \
+            load_experiment(args.config, paradigm=args.paradigm)
+        if args.steps is not None and args.steps < 1:
+            raise ConfigError("--steps must be positive")
+        if args.factor <= 0:
+            raise ConfigError("--factor must be positive")
+        run_dir = args.run_dir or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}_{cfg.paradigm}_s{cfg.seed}"
+        sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
+                         stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor,
+                         domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
+                         steps=args.steps)
+    except ConfigError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
+    say(f"paradigm {cfg.paradigm}, seed {cfg.seed}: {sup.steps} steps ({sup.steps * cfg.sim.control_dt:.0f} s "
+        f"simulated) -> {run_dir}")
+    try:
+        summary = sup.run()
+    except GraphError as err:
+        print(f"error: {err}", file=sys.stderr)
+        print(f"partial results and node logs: {run_dir}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"interrupted; what was recorded so far is in {run_dir}", file=sys.stderr)
+        return 130
+    say(f"done in {summary['wall_s']:.1f} s: goals in the normal test {summary['goals_normal']}, "
+        f"in the defective test {summary['goals_defect']}")
+    say(f"results: {run_dir} (summary.json, trajectory.csv, trace.png, bag/)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,281 @@
+"""What every node of the graph shares: topic names, message layouts, QoS, parameters from a core config, the
+lock-step pairing of inputs by step, and a clean main(). The cores never import this module.
+
+Every topic is a std_msgs/Float64MultiArray whose first entry is the control step k it belongs to; the names of
+the entries are in ``layout.dim[0].label`` (comma separated), so tools and foreign nodes can read them.
+"""
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from .config import ConfigError, FieldSpec, specs, updated
+
+# Topic names, relative: they live in the graph's namespace (/hk by default) and can be remapped with -r.
+WHEELS = ("fl", "fr", "rl", "rr")
+TOPICS = {
+    "wheel_velocities": ("step",) + WHEELS,                        # x^R, sim -> pre, h2
+    "pose": ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "contact", "defect"),  # sim -> h2
+    "sensors_c": ("step",) + WHEELS,                               # x^C, pre -> h1
+    "motors_c": ("step",) + WHEELS,                                # y^C, h1 -> post
+    "motor_commands": ("step",) + WHEELS,                          # y^R, post (or h2 in paradigm m) -> sim
+    "b": ("step",) + tuple(f"b_{w}" for w in WHEELS),              # b, h2 -> pre, post
+    "h2_status": ("step", "active_goal", "reached_normal", "reached_defect", "reached_other", "state", "action",
+                  "reward", "phase", "learning_rate", "exploration", "distance"),
+    "h1_state": ("step", "E") + tuple(f"C_{w}" for w in WHEELS) + tuple(f"A_{w}" for w in WHEELS),
+}
+
+# Lock-step needs every message: reliable, a history deep enough that nothing in flight is dropped, and
+# transient-local so that a subscriber matched a little late still gets the first steps (no start-up race).
+LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1000,
+                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def pack(topic: str, step: int, values: Sequence[float]) -> Float64MultiArray:
+    labels = TOPICS[topic]
+    data = [float(step), *map(float, values)]
+    if len(data) != len(labels):
+        raise ValueError(f"{topic}: {len(data)} entries for layout {labels}")
+    msg = Float64MultiArray(data=data)
+    msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(data), stride=len(data))]
+    return msg
+
+
+class BadMessage(ValueError):
+    """A message that does not fit its topic's layout."""
+
+
+def unpack(topic: str, msg: Float64MultiArray) -> tuple[int, list[float]]:
+    """(step, values) of a message; BadMessage if its length, step or values are wrong."""
+    data = list(msg.data)
+    n = len(TOPICS[topic])
+    if len(data) != n:
+        raise BadMessage(f"{topic}: expected {n} entries ({','.join(TOPICS[topic])}), got {len(data)}")
+    if not all(math.isfinite(v) for v in data):
+        raise BadMessage(f"{topic}: non-finite entries {data}")
+    step = data[0]
+    if step < 0 or step != int(step) or step > 2 ** 53:
+        raise BadMessage(f"{topic}: step {step} is not a non-negative integer")
+    if any(abs(v) > 1e12 for v in data[1:]):
+        raise BadMessage(f"{topic}: implausibly large entries {data}")
+    return int(step), data[1:]
+
+
+# -- parameters ---------------------------------------------------------------------------------------------------
+_TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
+          float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
+          tuple: ParameterType.PARAMETER_DOUBLE_ARRAY, "int_list": ParameterType.PARAMETER_INTEGER_ARRAY}
+_PTYPES = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+           str: Parameter.Type.STRING, tuple: Parameter.Type.DOUBLE_ARRAY, "int_list": Parameter.Type.INTEGER_ARRAY}
+
+
+def _kind(spec: FieldSpec):
+    return "int_list" if spec.kind is tuple and spec.elem is int else spec.kind
+
+
+def descriptor(spec: FieldSpec, read_only: bool = False) -> ParameterDescriptor:
+    d = ParameterDescriptor(type=_TYPES[_kind(spec)], description=spec.description, read_only=read_only)
+    rng = spec.describe_range()
+    if rng:
+        d.additional_constraints = rng
+    if spec.kind is float and spec.lo is not None and spec.hi is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.lo), to_value=float(spec.hi), step=0.0)]
+    if spec.kind is int and spec.lo is not None and spec.hi is not None:
+        d.integer_range = [IntegerRange(from_value=int(spec.lo), to_value=int(spec.hi), step=1)]
+    return d
+
+
+class HkNode(Node):
+    """A node over one core configuration: its parameters are declared from the config's fields (descriptions,
+    ranges), a run-time change is validated by the core's own rules and refused with the reason, or handed to
+    ``on_config``. ``extra`` declares node-only parameters: name -> (default, description)."""
+
+    def __init__(self, name: str, config_cls, extra: dict | None = None, fixed: Sequence[str] = (), **kwargs):
+        super().__init__(name, **kwargs)
+        extra = {"seed": (0, "the run's seed; this node's random stream is derived from it"),
+                 "stepping": ("lockstep", "lockstep: one message per input and step, in order; realtime: latest "
+                                          "values"), **(extra or {})}
+        self._fixed = set(fixed) | {"seed", "stepping"}
+        for spec in specs(config_cls):
+            self._declare(spec.name, spec.default, descriptor(spec, read_only=spec.name in self._fixed),
+                          _PTYPES[_kind(spec)])
+        for key, (default, text) in extra.items():
+            kind = type(default)
+            self._declare(key, default, ParameterDescriptor(type=_TYPES[kind], description=text,
+                                                            read_only=key in self._fixed), _PTYPES[kind])
+        values = {s.name: self._value(s.name) for s in specs(config_cls)}
+        try:
+            self.config = updated(config_cls(), values, f"node {name}")
+        except ConfigError as err:
+            raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
+        self.extra = {key: self._value(key) for key in extra}
+        if self.extra["stepping"] not in STEPPING:
+            raise SystemExit(f"{self.get_fully_qualified_name()}: 'stepping' must be one of {', '.join(STEPPING)}")
+        self.rejected = 0
+        self._last_warning = 0.0
+        self.add_on_set_parameters_callback(self._on_set)
+
+    def _declare(self, name, default, desc, ptype):
+        # (An empty list default is declared untyped by rclpy; an override from the parameters file types it.)
+        self.declare_parameter(name, list(default) if isinstance(default, tuple) else default, desc)
+
+    def _value(self, name):
+        v = self.get_parameter(name).value
+        return tuple(v) if isinstance(v, (list, tuple)) or hasattr(v, "tolist") else v
+
+    def _on_set(self, params: list[Parameter]) -> SetParametersResult:
+        changes = {p.name: (tuple(p.value) if isinstance(p.value, (list, tuple)) or hasattr(p.value, "tolist")
+                            else p.value) for p in params}
+        core = {k: v for k, v in changes.items() if k not in self.extra}
+        try:
+            new = updated(self.config, core, self.get_name()) if core else self.config
+            self.on_config(new, core)
+        except (ConfigError, ValueError) as err:
+            return SetParametersResult(successful=False, reason=str(err))
+        self.config = new
+        self.extra.update({k: v for k, v in changes.items() if k in self.extra})
+        return SetParametersResult(successful=True)
+
+    def on_config(self, new_config, changes: dict) -> None:
+        """Apply a validated change to the core; raise ConfigError to refuse it."""
+
+    def reject(self, what: str) -> None:
+        """Count a bad input and warn, at most once a second."""
+        self.rejected += 1
+        now = time.monotonic()
+        if now - self._last_warning > 1.0:
+            self._last_warning = now
+            self.get_logger().warning(f"rejected ({self.rejected} so far): {what}")
+
+    def reject_if(self, reason: str | None) -> None:
+        if reason:
+            self.reject(reason)
+
+    def publisher(self, topic: str):
+        return self.create_publisher(Float64MultiArray, topic, LOCKSTEP_QOS)
+
+    def subscribe(self, topic: str, callback: Callable[[int, list[float]], None]):
+        """Subscribe to a topic of the TOPICS table; malformed messages are rejected before ``callback``."""
+        def on_msg(msg):
+            try:
+                step, values = unpack(topic, msg)
+            except BadMessage as err:
+                self.reject(str(err))
+                return
+            callback(step, values)
+        return self.create_subscription(Float64MultiArray, topic, on_msg, LOCKSTEP_QOS)
+
+
+class StepJoin:
+    """Pairs the inputs of one node by control step for lock-step operation.
+
+    ``offsets[i]`` says which step of input i belongs to output step k (0: the same step, -1: the previous one);
+    ``initial[i]`` stands in for steps before 0. When all inputs of the next step are there, ``emit(k, values)``
+    is called, strictly in step order. Duplicates, steps already emitted and steps far ahead are refused with a
+    reason (foreign or replayed messages are never paired with the wrong step).
+    """
+
+    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None,
+                 window: int = 1000):
+        self.offsets = list(offsets or [0] * n_inputs)
+        self.initial = list(initial or [None] * n_inputs)
+        self.emit, self.window = emit, window
+        self.pending = [dict() for _ in range(n_inputs)]
+        self.next = 0
+
+    def push(self, i: int, step: int, values) -> str | None:
+        """Add input i of ``step``; return a reason string if it was refused."""
+        target = step - self.offsets[i]      # the output step this message serves
+        if target < self.next:
+            return f"input {i}: step {step} is out of date (expecting step {self.next + self.offsets[i]})"
+        if target > self.next + self.window:
+            return f"input {i}: step {step} is too far ahead of step {self.next + self.offsets[i]}"
+        if target in self.pending[i]:
+            return f"input {i}: duplicate message for step {step}"
+        self.pending[i][target] = values
+        while True:
+            k = self.next
+            row = []
+            for j, pend in enumerate(self.pending):
+                if k + self.offsets[j] < 0:
+                    row.append(self.initial[j])
+                elif k in pend:
+                    row.append(pend[k])
+                else:
+                    return None
+            for j, pend in enumerate(self.pending):
+                pend.pop(k, None)
+            self.next = k + 1
+            self.emit(k, row)
+
+
+class LatestJoin:
+    """Real-time counterpart of StepJoin: every message on input 0 is emitted at once with the latest values of
+    the other inputs (``initial`` until one arrives)."""
+
+    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None, window=0):
+        self.latest = list(initial or [None] * n_inputs)
+        self.emit = emit
+
+    def push(self, i: int, step: int, values) -> str | None:
+        self.latest[i] = values
+        if i == 0:
+            self.emit(step, list(self.latest))
+        return None
+
+
+STEPPING = ("lockstep", "realtime")
+
+
+def make_join(stepping: str, n_inputs: int, emit, offsets=None, initial=None):
+    if stepping not in STEPPING:
+        raise ConfigError(f"'stepping' must be one of {', '.join(STEPPING)}, got {stepping!r}")
+    return (StepJoin if stepping == "lockstep" else LatestJoin)(n_inputs, emit, offsets, initial)
+
+
+def spin_nodes(factories: Sequence[Callable[[], Node]], args=None) -> int:
+    """Make the nodes, spin them on one events executor, and shut down cleanly on Ctrl-C or SIGTERM (each
+    node's ``close()`` runs, e.g. to save what it learned). A node that cannot start raises SystemExit."""
+    rclpy.init(args=args)
+    nodes = []
+    try:
+        for make in factories:
+            nodes.append(make())
+        executor = make_executor()
+        for node in nodes:
+            executor.add_node(node)
+        # rclpy 7.1's EventsExecutor.spin() never serves services (parameters, ~/start); spin_once() does.
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.5)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        for node in reversed(nodes):
+            close = getattr(node, "close", None)
+            if close:
+                close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+def spin_node(node_factory: Callable[[], Node], args=None) -> int:
+    """main() of every node."""
+    return spin_nodes([node_factory], args)
+
+
+def make_executor():
+    """rclpy's EventsExecutor: 10x the single-threaded executor's rate for small messages (reference figures)."""
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
+

@@ -1,0 +1,41 @@
+"""ROS 2 node of H1: x^C (sensors_c) -> y^C (motors_c), with the controller's state on h1_state."""
+from __future__ import annotations
+
+import numpy as np
+
+from hk_common.ros import HkNode, make_join, pack, spin_node
+from hk_common.seeding import derive_rng
+
+from .homeokinetic import Homeokinetic, HomeokineticConfig
+
+CONSTRUCTION_KEYS = ("coupled", "s4delay", "s4avg", "init_scale")
+
+
+class H1Node(HkNode):
+    def __init__(self, **kwargs):
+        super().__init__("hk_h1", HomeokineticConfig, fixed=CONSTRUCTION_KEYS, **kwargs)
+        self.controller = Homeokinetic(4, 4, derive_rng(self.extra["seed"], "h1"), self.config)
+        self.pub_motors = self.publisher("motors_c")
+        self.pub_state = self.publisher("h1_state")
+        self.join = make_join(self.extra["stepping"], 1, self.act)
+        self.subscribe("sensors_c", lambda step, x: self.reject_if(self.join.push(0, step, x)))
+
+    def on_config(self, new_config, changes) -> None:
+        self.controller.set_params(changes)
+
+    def act(self, step: int, inputs) -> None:
+        y = self.controller.step(np.asarray(inputs[0]))
+        self.pub_motors.publish(pack("motors_c", step, y))
+        c = self.controller
+        self.pub_state.publish(pack("h1_state", step, [c.E, *np.diag(c.C), *np.diag(c.A)]))
+
+
+NODE = H1Node  # what a composed graph (hk_h2.container) instantiates
+
+
+def main(args=None) -> int:
+    return spin_node(H1Node, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

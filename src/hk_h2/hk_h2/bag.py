@@ -1,0 +1,105 @@
+"""rosbag2 recordings with MCAP storage, written and read without ROS's rosbag2 (not installable here).
+
+A bag is a directory ``bag/`` with ``bag_0.mcap`` (messages as CDR, schemas as ros2msg, what `ros2 bag` and
+Foxglove read) and ``metadata.yaml`` (rosbag2's index, written when the bag is closed; `ros2 bag reindex` rebuilds
+it if a run was killed). Chunks are small, so a bag cut short still holds all but its last chunk.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import yaml
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
+FLOAT64_MULTI_ARRAY = """\
+# Please look at the MultiArrayLayout message definition for documentation on the layout.
+MultiArrayLayout  layout
+float64[]         data
+================================================================================
+MSG: std_msgs/MultiArrayLayout
+MultiArrayDimension[] dim
+uint32 data_offset
+================================================================================
+MSG: std_msgs/MultiArrayDimension
+string label
+uint32 size
+uint32 stride
+"""
+CLOCK = """\
+builtin_interfaces/Time clock
+================================================================================
+MSG: builtin_interfaces/Time
+int32 sec
+uint32 nanosec
+"""
+SCHEMAS = {"std_msgs/msg/Float64MultiArray": FLOAT64_MULTI_ARRAY, "rosgraph_msgs/msg/Clock": CLOCK}
+BAG_FILE = "bag_0.mcap"
+
+
+class BagError(ValueError):
+    """A bag directory is missing, corrupt or not of this format."""
+
+
+class BagWriter:
+    """Append raw CDR messages of known types to a rosbag2 MCAP directory."""
+
+    def __init__(self, directory: Path, topics: dict[str, str]):
+        self.directory = Path(directory)
+        self.directory.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.directory / BAG_FILE, "wb")
+        self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
+        self._writer.start(profile="ros2", library="hk_h2.bag")
+        self.channels, self.counts = {}, {}
+        schema_ids = {t: self._writer.register_schema(t, "ros2msg", SCHEMAS[t].encode())
+                      for t in sorted(set(topics.values()))}
+        self.types = dict(topics)
+        for topic, msg_type in topics.items():
+            self.channels[topic] = self._writer.register_channel(topic, "cdr", schema_ids[msg_type])
+            self.counts[topic] = 0
+        self.first_ns = self.last_ns = None
+
+    def write(self, topic: str, data: bytes, log_ns: int | None = None) -> None:
+        t = time.time_ns() if log_ns is None else log_ns
+        self._writer.add_message(self.channels[topic], log_time=t, data=data, publish_time=t)
+        self.counts[topic] += 1
+        self.first_ns = t if self.first_ns is None else self.first_ns
+        self.last_ns = t
+
+    def close(self) -> None:
+        if self._file.closed:
+            return
+        self._writer.finish()
+        self._file.close()
+        start = self.first_ns or time.time_ns()
+        duration = (self.last_ns or start) - start
+        total = sum(self.counts.values())
+        meta = {"rosbag2_bagfile_information": {
+            "version": 9, "storage_identifier": "mcap", "ros_distro": "jazzy",
+            "duration": {"nanoseconds": duration}, "starting_time": {"nanoseconds_since_epoch": start},
+            "message_count": total, "compression_format": "", "compression_mode": "",
+            "relative_file_paths": [BAG_FILE], "custom_data": {},
+            "topics_with_message_count": [
+                {"topic_metadata": {"name": t, "type": self.types[t], "serialization_format": "cdr",
+                                    "offered_qos_profiles": [], "type_description_hash": ""},
+                 "message_count": n} for t, n in self.counts.items()],
+            "files": [{"path": BAG_FILE, "starting_time": {"nanoseconds_since_epoch": start},
+                       "duration": {"nanoseconds": duration}, "message_count": total}]}}
+        (self.directory / "metadata.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+
+
+def read_bag(directory: Path):
+    """Yield (topic, log_time_ns, cdr bytes) of every message; BagError if it is not a readable bag."""
+    path = Path(directory) / BAG_FILE
+    if not path.is_file():
+        raise BagError(f"{directory}: no {BAG_FILE}")
+    try:
+        with open(path, "rb") as f:
+            reader = make_reader(f)
+            for _schema, channel, message in reader.iter_messages():
+                yield channel.topic, message.log_time, message.data
+    except BagError:
+        raise
+    except Exception as err:   # the mcap reader raises many types for a corrupt file
+        raise BagError(f"{path}: corrupt or truncated MCAP: {type(err).__name__}: {err}") from None

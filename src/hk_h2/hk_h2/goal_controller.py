@@ -1,0 +1,159 @@
+"""H2: the goal-directed controller. Imports no rclpy.
+
+Every control step it follows the goal task (reach -> next goal, counting per test phase). Every ``tick_steps``
+steps after the H1-only phase it runs one Q-learning tick (reference 1.4): all goals' tables learn from the shared
+last action, the active goal's table picks the next one. What an action does depends on the paradigm:
+
+    p  the action is a vector b for the pre-/post-processing of H1 (the paper's framework)
+    m  the action is a fixed motor primitive sent to the wheels directly (no H1)
+    h  no action: b stays 1 (pure homeokinesis); the goal task still counts
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hk_common.config import ConfigError, param, updated
+from hk_sim.config import PAPER_GOALS
+
+from .goals import GoalSequence, angle_reward, angle_state, goal_in_robot_frame, motion_angle
+from .qlearning import QTable
+from .schedule import SCHEDULE_KEYS, Schedule, check_schedule
+
+PAPER_B_ACTIONS = (0.5, 1.0, 0.5, 1.0,   1.0, 1.0, 1.0, 1.0,   1.0, 0.5, 1.0, 0.5)
+PAPER_MOTOR_ACTIONS = (0.3, 0.6, 0.3, 0.6,   0.6, 0.6, 0.6, 0.6,   0.6, 0.3, 0.6, 0.3)
+PARADIGMS = ("p", "m", "h")
+
+
+@dataclass(frozen=True)
+class H2Config:
+    paradigm: str = param("p", "p: Q-learning over b; m: Q-learning over motor primitives; h: no H2 (b = 1)",
+                          choices=PARADIGMS)
+    goals: tuple[float, ...] = param(PAPER_GOALS, "goal positions x0, y0, x1, y1, ... in m", multiple_of=2)
+    reach_radius: float = param(1.8, "a goal is reached within this planar distance in m", lo=0.0, lo_open=True)
+    training_goal_period: float = param(50.0, "during training the goal also advances after this many s",
+                                        lo=0.0, lo_open=True)
+    tick_steps: int = param(2, "control steps per Q-learning tick", lo=1, hi=1000)
+    state_threshold: float = param(5.0, "goal left / ahead / right boundary in degrees", lo=0.0, hi=180.0)
+    reward_on_target: float = param(3.0, "+1 while the goal stays within this angle in degrees", lo=0.0)
+    reward_drift: float = param(6.0, "-1 for drifting further off beyond this angle in degrees", lo=0.0)
+    learning_rate: float = param(0.1, "Q-learning rate before the decay", lo=0.0, hi=1.0)
+    discount: float = param(0.9, "Q-learning discount", lo=0.0, hi=1.0)
+    exploration: float = param(0.9, "probability of a random action before the decay", lo=0.0, hi=1.0)
+    decay_exploration: float = param(0.5, "exploration at the start of the decay", lo=0.0, hi=1.0)
+    q_prior: float = param(1.0, "initial Q on the diagonal (goal left -> turn left, ...)")
+    b_actions: tuple[float, ...] = param(PAPER_B_ACTIONS, "paradigm p: b vector of each action (left, straight, "
+                                         "right), wheels FL, FR, RL, RR", length=12, lo=0.0, lo_open=True)
+    motor_actions: tuple[float, ...] = param(PAPER_MOTOR_ACTIONS, "paradigm m: wheel commands of each action",
+                                             length=12, lo=-1.0, hi=1.0)
+    learning: bool = param(True, "learn; false tests the loaded (or prior) tables greedily throughout")
+    # The schedule of the run (reference 1.5), in s of simulated time.
+    h1_only_end: float = param(60.0, "end of the H1-only phase in s", lo=0.0)
+    constant_end: float = param(360.0, "end of learning at the constant rate in s", lo=0.0)
+    decay_end: float = param(660.0, "end of the linear decay in s; frozen and greedy after it", lo=0.0)
+    test_normal_start: float = param(660.0, "start of the normal test in s", lo=0.0)
+    test_normal_end: float = param(1260.0, "end of the normal test in s", lo=0.0)
+    test_defect_start: float = param(1360.0, "start of the defective test in s", lo=0.0)
+    test_defect_end: float = param(1960.0, "end of the defective test, and of the run, in s", lo=0.0)
+
+    def validate(self) -> None:
+        if self.reward_drift < self.reward_on_target:
+            raise ConfigError("'reward_drift' must not be below 'reward_on_target'")
+        check_schedule(self)
+
+
+@dataclass
+class Decision:
+    """What H2 asks for at one control step: b for the framework (p, h) or wheel commands (m)."""
+    b: np.ndarray | None
+    motors: np.ndarray | None
+    tick: bool
+
+
+class GoalController:
+    """H2 for ``goals`` in serial order, stepped once per control step with the robot's pose and wheel sensors."""
+
+    def __init__(self, cfg: H2Config, dt: float, rng: np.random.Generator, tables: list[QTable] | None = None):
+        self.cfg, self.dt, self.rng = cfg, dt, rng
+        self.schedule = Schedule(cfg, dt)
+        self.task = GoalSequence(cfg.goals, cfg.reach_radius)
+        n = len(self.task.goals)
+        if tables is not None and len(tables) != n:
+            raise ConfigError(f"{len(tables)} Q-tables given for {n} goals")
+        self.tables = tables or [QTable(prior=cfg.q_prior) for _ in range(n)]
+        self.b_actions = np.reshape(cfg.b_actions, (3, 4))
+        self.motor_actions = np.reshape(cfg.motor_actions, (3, 4))
+        self.goal_since = 0
+        self.reached = {"normal": 0, "defect": 0, "other": 0}
+        self.alpha = np.zeros(n)
+        self.old_alpha = np.zeros(n)
+        self.old_state: np.ndarray | None = None
+        self.action: int | None = None
+        self.state = 1
+        self.reward = 0.0
+        self.rate, self.explore = 0.0, 0.0
+        self.last_step = -1
+        self.distance = float("nan")
+
+    def set_params(self, changes) -> None:
+        """Run-time changes of rates and thresholds; the goals, actions, paradigm and schedule are fixed."""
+        fixed = {"paradigm", "goals", "b_actions", "motor_actions", "tick_steps", *SCHEDULE_KEYS} & set(changes)
+        if fixed:
+            raise ConfigError(f"H2: {', '.join(sorted(fixed))} can only be set at start")
+        self.cfg = updated(self.cfg, changes, "H2")
+        self.task.reach_radius = self.cfg.reach_radius
+
+    # -- one control step ----------------------------------------------------------------------------------------
+    def step(self, step: int, pose, wheel) -> Decision:
+        if step <= self.last_step:
+            raise ValueError(f"H2: control step {step} after step {self.last_step}: steps must increase")
+        self.last_step = step
+        self._follow_goals(step, pose)
+        cfg, sched = self.cfg, self.schedule
+        tick = cfg.paradigm != "h" and step >= sched.start and (step - sched.start) % cfg.tick_steps == 0
+        if tick:
+            self._tick(step, pose, wheel[0])
+        if cfg.paradigm == "m":
+            motors = np.zeros(4) if self.action is None else self.motor_actions[self.action]
+            return Decision(None, motors.copy(), tick)
+        b = np.ones(4) if self.action is None else self.b_actions[self.action]
+        return Decision(b.copy(), None, tick)
+
+    def _follow_goals(self, step: int, pose) -> None:
+        forced = (self.schedule.training(step)
+                  and (step - self.goal_since) * self.dt >= self.cfg.training_goal_period)
+        self.distance = self.task.distance(pose)
+        if self.distance < self.task.reach_radius:
+            self.reached[self.schedule.window(step) or "other"] += 1
+        elif not forced:
+            return
+        self.task.advance()
+        self.goal_since = step
+
+    def _tick(self, step: int, pose, wheel0: float) -> None:
+        cfg = self.cfg
+        if cfg.learning:
+            self.rate, self.explore = self.schedule.rates(step, cfg.learning_rate, cfg.exploration,
+                                                          cfg.decay_exploration)
+        else:
+            self.rate, self.explore = 0.0, 0.0
+        for i, goal in enumerate(self.task.goals):
+            self.alpha[i] = motion_angle(*goal_in_robot_frame(pose, goal), wheel0)
+        states = np.array([angle_state(a, cfg.state_threshold) for a in self.alpha])
+        rewards = [angle_reward(a, o, cfg.reward_on_target, cfg.reward_drift)
+                   for a, o in zip(self.alpha, self.old_alpha)]
+        if self.old_state is not None:
+            for table, s_old, s, r in zip(self.tables, self.old_state, states, rewards):
+                table.update(s_old, self.action, r, s, self.rate, cfg.discount)
+        active = self.task.active
+        self.state, self.reward = int(states[active]), rewards[active]
+        self.action = self.tables[active].select(self.state, self.explore, self.rng)
+        self.old_state, self.old_alpha = states, self.alpha.copy()
+
+    def status(self) -> dict:
+        return {"step": self.last_step, "active_goal": self.task.active, "reached_normal": self.reached["normal"],
+                "reached_defect": self.reached["defect"], "reached_other": self.reached["other"],
+                "state": self.state, "action": -1 if self.action is None else self.action, "reward": self.reward,
+                "phase": self.schedule.phase(max(self.last_step, 0)), "learning_rate": self.rate,
+                "exploration": self.explore, "distance": self.distance}

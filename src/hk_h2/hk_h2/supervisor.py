@@ -1,0 +1,344 @@
+"""The graph supervisor: starts the nodes of a graph description, records every topic, watches the processes,
+and writes the run directory. ``scripts/run_graph.py`` is its command line.
+
+Isolation: the graph gets a ROS_DOMAIN_ID of its own (given, or the first free one from 100 up, held by a lock
+file for the run) and discovery stays on localhost. Lock-step start: the supervisor waits until every node is
+discovered and the simulator's ``~/start`` service answers, then calls it.
+"""
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from hk_common.config import ConfigError
+from hk_common.ros import TOPICS
+
+from .experiment import TRACE_COLUMNS, ExperimentConfig, window_stats, write_run_dir
+
+STOP_GRACE_S = 4.0
+
+
+class GraphError(RuntimeError):
+    """The graph could not start, or a node died during the run."""
+
+
+@dataclass
+class NodeSpec:
+    name: str
+    module: str | None = None
+    executable: str | None = None
+    remap: dict = field(default_factory=dict)
+    params: dict = field(default_factory=dict)
+    paradigms: tuple = ("p", "m", "h")
+
+
+def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
+    """Read a graph description (see config/graph.yaml); ConfigError names the file and the entry."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError(f"{path}: cannot read the graph description: {err}") from None
+    if not isinstance(doc, dict) or set(doc) - {"namespace", "nodes"} or not isinstance(doc.get("nodes"), list):
+        raise ConfigError(f"{path}: expected keys 'namespace' and 'nodes' (a list)")
+    ns = doc.get("namespace", "/hk")
+    if not isinstance(ns, str) or not ns.startswith("/"):
+        raise ConfigError(f"{path}: 'namespace' must be an absolute name such as /hk")
+    nodes, known = [], set(NodeSpec.__dataclass_fields__)
+    for i, entry in enumerate(doc["nodes"]):
+        if not isinstance(entry, dict) or set(entry) - known or "name" not in entry:
+            raise ConfigError(f"{path}: node {i}: keys must be among {', '.join(sorted(known))}, with a name")
+        if (entry.get("module") is None) == (entry.get("executable") is None):
+            raise ConfigError(f"{path}: node {entry['name']}: give exactly one of 'module' or 'executable'")
+        for key in ("remap", "params"):
+            if not isinstance(entry.get(key, {}), dict):
+                raise ConfigError(f"{path}: node {entry['name']}: '{key}' must be a mapping")
+        spec = NodeSpec(**{**entry, "paradigms": tuple(entry.get("paradigms", ("p", "m", "h")))})
+        nodes.append(spec)
+    names = [n.name for n in nodes]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{path}: node names must be unique, got {names}")
+    return ns, nodes
+
+
+class DomainLock:
+    """Holds a ROS domain id for this run so that two supervisors on one machine never share one."""
+
+    def __init__(self, domain_id: int | None):
+        self.file = None
+        candidates = [domain_id] if domain_id is not None else range(100, 200)
+        for d in candidates:
+            if not 0 <= d <= 232:
+                raise ConfigError(f"ROS_DOMAIN_ID must be in 0..232, got {d}")
+            f = open(Path(tempfile.gettempdir()) / f"hk_ros_domain_{d}.lock", "w")
+            try:
+                fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                f.close()
+                if domain_id is not None:
+                    raise GraphError(f"ROS_DOMAIN_ID {d} is in use by another supervisor") from None
+                continue
+            self.file, self.domain_id = f, d
+            return
+        raise GraphError("no free ROS domain id in 100..199")
+
+    def release(self) -> None:
+        if self.file:
+            self.file.close()
+            self.file = None
+
+
+def _param_arg(key, value) -> str:
+    return f"{key}:={yaml.safe_dump(value, default_flow_style=True).strip().removesuffix('...').strip()}"
+
+
+class Supervisor:
+    def __init__(self, cfg: ExperimentConfig, run_dir: Path, graph: Path, composed: bool = False,
+                 stepping: str = "lockstep", realtime_factor: float = 1.0, domain_id: int | None = None,
+                 discovery_timeout: float = 30.0, progress: Callable[[str], None] | None = None,
+                 steps: int | None = None):
+        self.cfg, self.run_dir = cfg, Path(run_dir)
+        self.steps = cfg.steps if steps is None else min(steps, cfg.steps)
+        self.namespace, specs = load_graph(graph)
+        self.nodes = [n for n in specs if cfg.paradigm in n.paradigms]
+        if composed and any(n.executable for n in self.nodes):
+            raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
+        self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
+        self.domain_id, self.discovery_timeout = domain_id, discovery_timeout
+        self.progress = progress or (lambda line: None)
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.rows: dict[int, dict] = {}
+        self.status = None
+        self.killed_hard = False
+
+    # -- the run -----------------------------------------------------------------------------------------------
+    def run(self) -> dict:
+        lock = DomainLock(self.domain_id)
+        os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
+        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "logs").mkdir(exist_ok=True)
+        params = self.write_params()
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
+        rclpy.init(signal_handler_options=SignalHandlerOptions.NO)   # Ctrl-C is ours: stop the nodes first
+        recorder = None
+        t0 = time.perf_counter()
+        complete = False
+        try:
+            self.start_processes(params)
+            recorder = Recorder(self.namespace, self.run_dir / "bag", self.on_message)
+            executor = SingleThreadedExecutor()
+            executor.add_node(recorder.node)
+            self.wait_and_start(recorder.node, executor)
+            self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
+                          f"{', '.join(self.procs)} ({'composed' if self.composed else 'one process each'})")
+            complete = self.watch(executor, t0)
+        finally:
+            self.stop_processes()
+            if recorder is not None:
+                recorder.close()
+            rclpy.try_shutdown()
+            lock.release()
+            summary = self.write_outputs(time.perf_counter() - t0, complete)
+        return summary
+
+    def write_params(self) -> Path:
+        """The complete configuration, plus what this run sets on the nodes, as the nodes' parameters file."""
+        doc = self.cfg.to_params()
+        doc["/**"]["ros__parameters"]["stepping"] = self.stepping
+        doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor)
+        doc["/**/hk_h2"]["ros__parameters"]["q_table_out"] = str((self.run_dir / "q_tables.json").resolve())
+        path = self.run_dir / "config.yaml"
+        path.write_text(yaml.safe_dump(doc, sort_keys=False))
+        return path
+
+    def node_args(self, spec: NodeSpec, params: Path) -> list[str]:
+        args = ["--ros-args", "-r", f"__node:={spec.name}", "-r", f"__ns:={self.namespace}",
+                "--params-file", str(params)]
+        for src, dst in spec.remap.items():
+            args += ["-r", f"{src}:={dst}"]
+        for key, value in spec.params.items():
+            args += ["-p", _param_arg(key, value)]
+        return args
+
+    def start_processes(self, params: Path) -> None:
+        if self.composed:
+            spec_file = self.run_dir / "composed.json"
+            spec_file.write_text(json.dumps([{"module": n.module, "cli_args": self.node_args(n, params)}
+                                             for n in self.nodes], indent=1))
+            self.launch("container", [sys.executable, "-m", "hk_h2.container", str(spec_file)])
+            return
+        for n in self.nodes:
+            cmd = [sys.executable, "-m", n.module] if n.module else [n.executable]
+            self.launch(n.name, cmd + self.node_args(n, params))
+
+    def launch(self, name: str, cmd: list[str]) -> None:
+        log = open(self.run_dir / "logs" / f"{name}.log", "w")
+        self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                            start_new_session=True, env=os.environ.copy())
+        log.close()
+
+    def check_processes(self) -> None:
+        for name, proc in self.procs.items():
+            code = proc.poll()
+            if code is not None:
+                raise GraphError(f"node '{name}' died (exit code {code}); its last log lines:\n"
+                                 + self.log_tail(name))
+
+    def log_tail(self, name: str, lines: int = 12) -> str:
+        try:
+            text = (self.run_dir / "logs" / f"{name}.log").read_text(errors="replace").splitlines()
+        except OSError:
+            return "  (no log)"
+        return "\n".join("  " + line for line in text[-lines:]) or "  (empty log)"
+
+    def wait_and_start(self, node, executor) -> None:
+        from std_srvs.srv import Trigger
+        expected = {n.name for n in self.nodes}
+        deadline = time.monotonic() + self.discovery_timeout
+        client = node.create_client(Trigger, f"{self.namespace}/hk_sim/start")
+        missing = expected
+        while time.monotonic() < deadline:
+            self.check_processes()
+            executor.spin_once(timeout_sec=0.05)
+            seen = {name for name, ns in node.get_node_names_and_namespaces() if ns == self.namespace}
+            missing = expected - seen
+            if not missing and client.service_is_ready():
+                break
+        else:
+            what = f"node(s) {', '.join(sorted(missing))}" if missing else "the service hk_sim/start"
+            raise GraphError(f"{what} not discovered within {self.discovery_timeout:.0f} s")
+        future = client.call_async(Trigger.Request())
+        while not future.done():
+            if time.monotonic() > deadline + 10:
+                raise GraphError("hk_sim did not answer its start request")
+            self.check_processes()
+            executor.spin_once(timeout_sec=0.05)
+        if not future.result().success:
+            raise GraphError(f"hk_sim refused to start: {future.result().message}")
+
+    def watch(self, executor, t0: float) -> bool:
+        last_step = self.steps - 1
+        next_report = time.monotonic() + 2.0
+        while not self.row_complete(last_step):
+            executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() >= next_report:
+                self.check_processes()
+                next_report = time.monotonic() + 2.0
+                self.report(t0)
+        return True
+
+    def row_complete(self, k: int) -> bool:
+        row = self.rows.get(k)
+        return row is not None and "motor_commands" in row and "h2_status" in row
+
+    def report(self, t0: float) -> None:
+        st = self.status or [0] * len(TOPICS["h2_status"])
+        steps = max(self.rows, default=0)
+        sim_t = steps * self.cfg.sim.control_dt
+        wall = time.perf_counter() - t0
+        self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated, "
+                      f"{sim_t / max(wall, 1e-9):5.1f}x real time, goals: normal {int(st[2])}, "
+                      f"defect {int(st[3])}")
+
+    def on_message(self, topic: str, data: list[float]) -> None:
+        step = int(data[0])
+        self.rows.setdefault(step, {})[topic] = data[1:]
+        if topic == "h2_status":
+            self.status = data
+
+    def stop_processes(self) -> None:
+        """SIGINT to every node (they save and exit), SIGKILL what is left after the grace time."""
+        for proc in self.procs.values():
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGINT)
+        deadline = time.monotonic() + STOP_GRACE_S
+        for proc in self.procs.values():
+            try:
+                proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+                self.killed_hard = True
+        if self.killed_hard or any(p.returncode and p.returncode < 0 for p in self.procs.values()):
+            clean_shared_memory()
+
+    # -- outputs -----------------------------------------------------------------------------------------------
+    def trace(self) -> np.ndarray:
+        """The trajectory in the batch runner's columns, for every step whose row is complete."""
+        rows = []
+        for k in range(self.steps):
+            r = self.rows.get(k)
+            if r is None or not all(t in r for t in ("pose", "wheel_velocities", "motor_commands", "h2_status")):
+                break
+            pose, b = r["pose"], r.get("b", [1.0] * 4)
+            rows.append([k, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], *r["wheel_velocities"],
+                         *r["motor_commands"], *b, r["h2_status"][0], pose[7], pose[8]])
+        return np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
+
+    def write_outputs(self, wall: float, complete: bool) -> dict:
+        trace = self.trace()
+        st = self.status
+        summary = {"paradigm": self.cfg.paradigm, "seed": self.cfg.seed, "complete": complete,
+                   "steps": int(len(trace)), "simulated_s": float(len(trace) * self.cfg.sim.control_dt),
+                   "wall_s": wall, "graph": "composed" if self.composed else "processes",
+                   "stepping": self.stepping,
+                   "goals_normal": int(st[2]) if st else 0, "goals_defect": int(st[3]) if st else 0,
+                   "goals_outside_tests": int(st[4]) if st else 0}
+        summary.update(window_stats(self.cfg, trace))
+        write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
+        return summary
+
+
+def clean_shared_memory() -> None:
+    """Fast DDS leaves shared-memory files behind a killed process; its own tool removes the stale ones."""
+    tool = Path(sys.executable).with_name("fastdds")
+    if tool.exists():
+        subprocess.run([str(tool), "shm", "clean"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                       timeout=30, check=False)
+
+
+class Recorder:
+    """Subscribes to every topic of the graph, writes each message to the bag and hands the decoded ones to the
+    supervisor. Deep reliable queues: in lock-step nothing is lost (see ros2-on-pypi.md on depth-1 recorders)."""
+
+    def __init__(self, namespace: str, bag_dir: Path, on_message: Callable[[str, list[float]], None]):
+        import rclpy
+        from rclpy.serialization import deserialize_message
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import Float64MultiArray
+
+        from hk_common.ros import LOCKSTEP_QOS
+        from .bag import BagWriter
+        self.node = rclpy.create_node("hk_recorder", namespace=namespace)
+        topics = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in TOPICS}
+        topics["/clock"] = "rosgraph_msgs/msg/Clock"
+        self.bag = BagWriter(bag_dir, topics)
+        self.subs = []
+        for name in TOPICS:
+            full = f"{namespace}/{name}"
+
+            def callback(raw, topic=name, full=full):
+                self.bag.write(full, raw)
+                on_message(topic, list(deserialize_message(raw, Float64MultiArray).data))
+            self.subs.append(self.node.create_subscription(Float64MultiArray, full, callback, LOCKSTEP_QOS,
+                                                           raw=True))
+        self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
+                                                       10, raw=True))
+
+    def close(self) -> None:
+        self.bag.close()
+        self.node.destroy_node()

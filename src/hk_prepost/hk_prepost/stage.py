@@ -1,0 +1,43 @@
+"""What the pre- and the post-processing node share: the factors b from H2, validated, paired by step."""
+from __future__ import annotations
+
+import numpy as np
+
+from hk_common.ros import HkNode, make_join
+
+from .config import PrePostConfig
+from .framework import FactorError, check_factors
+
+
+class PrePostStage(HkNode):
+    """Joins a data topic with b. ``b_offset`` -1 pairs step k's data with b_{k-1} (pre-processing: sensors see
+    the b in force before the step), 0 with b_k (post-processing)."""
+
+    def __init__(self, name: str, data_topic: str, b_offset: int, **kwargs):
+        super().__init__(name, PrePostConfig, fixed=("motors", "sensor_map"), **kwargs)
+        self.prepost = self.config.make()
+        self.last_b = self.prepost.b
+        self.join = make_join(self.extra["stepping"], 2, self.process, offsets=[0, b_offset],
+                              initial=[None, self.prepost.b])
+        self.subscribe(data_topic, lambda step, v: self.reject_if(self.join.push(0, step, v)))
+        self.subscribe("b", self.on_b)
+
+    def on_b(self, step: int, values) -> None:
+        try:
+            b = check_factors(values, self.prepost.motors)
+        except FactorError as err:
+            self.reject(f"b of step {step}: {err}; the last valid b stays in force")
+            b = self.last_b
+        self.last_b = b
+        self.reject_if(self.join.push(1, step, b))
+
+    def process(self, step: int, inputs) -> None:
+        raise NotImplementedError
+
+    def on_config(self, new_config, changes) -> None:
+        if "initial_b" in changes:
+            raise FactorError("'initial_b' only matters before the first step; it cannot change at run time")
+
+
+def as_array(values) -> np.ndarray:
+    return np.asarray(values, dtype=float)

@@ -1,0 +1,114 @@
+"""ROS 2 bridge of the simulator: subscribes y^R, steps the world, publishes x^R, the pose and /clock.
+
+Lock-step (default): nothing moves until ``~/start`` is called; then step k's observation is published and the
+world steps only when the motor command of step k has arrived. Real-time: a timer steps the world at
+realtime_factor times wall-clock rate with the latest command; a command that is late is counted as a miss and the
+previous one is held.
+"""
+from __future__ import annotations
+
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+
+from hk_common.config import specs
+from hk_common.ros import HkNode, pack, spin_node
+from hk_common.seeding import derive_seed
+
+from .config import SimConfig
+from .world import CommandError, Simulator
+
+RUNTIME_KEYS = {"defect_time"}
+
+
+class SimNode(HkNode):
+    def __init__(self, **kwargs):
+        fixed = [s.name for s in specs(SimConfig) if s.name not in RUNTIME_KEYS]
+        super().__init__("hk_sim", SimConfig, extra={
+            "realtime_factor": (1.0, "real-time stepping: simulated seconds per wall-clock second"),
+            "max_steps": (0, "stop stepping after this many control steps (0: never)"),
+            "gui": (False, "open the pybullet window (needs a display)"),
+        }, fixed=fixed + ["max_steps", "gui"], **kwargs)
+        if self.extra["realtime_factor"] <= 0:
+            raise SystemExit("hk_sim: 'realtime_factor' must be positive")
+        self.sim = Simulator(self.config, gui=self.extra["gui"])
+        self.pub_wheels = self.publisher("wheel_velocities")
+        self.pub_pose = self.publisher("pose")
+        self.pub_clock = self.create_publisher(Clock, "/clock", 10)
+        self.subscribe("motor_commands", self.on_command)
+        self.create_service(Trigger, "~/start", self.on_start)
+        self.obs = None
+        self.latest = None          # real time: (step, command) of the newest command
+        self.misses = 0
+        self.timer = None
+
+    def on_config(self, new_config, changes) -> None:
+        self.sim.cfg = new_config
+
+    def on_start(self, request, response):
+        if self.obs is not None:
+            response.success, response.message = False, "already running"
+            return response
+        self.obs = self.sim.reset(derive_seed(self.extra["seed"], "sim"))
+        self.publish_observation()
+        if self.extra["stepping"] == "realtime":
+            self.timer = self.create_timer(self.config.control_dt / self.extra["realtime_factor"], self.on_tick)
+        response.success, response.message = True, f"started, seed {self.extra['seed']}"
+        return response
+
+    def publish_observation(self) -> None:
+        o = self.obs
+        self.pub_wheels.publish(pack("wheel_velocities", o.step, o.wheel))
+        self.pub_pose.publish(pack("pose", o.step, [o.time, *o.pose, *o.velocity, float(o.contact),
+                                                    float(o.defect)]))
+        msg = Clock()
+        msg.clock.sec, msg.clock.nanosec = int(o.time), int(round((o.time % 1.0) * 1e9)) % 1_000_000_000
+        self.pub_clock.publish(msg)
+
+    def finished(self) -> bool:
+        return 0 < self.extra["max_steps"] <= self.obs.step
+
+    def advance(self, command) -> None:
+        try:
+            self.obs = self.sim.step(command)
+        except CommandError as err:
+            self.reject(str(err))
+            return
+        self.publish_observation()
+
+    def on_command(self, step: int, command) -> None:
+        if self.obs is None:
+            self.reject(f"motor command for step {step} before start")
+            return
+        if self.extra["stepping"] == "realtime":
+            self.latest = (step, command)
+            return
+        if step != self.obs.step:
+            self.reject(f"motor command for step {step} while at step {self.obs.step} (duplicate, late or foreign)")
+            return
+        if not self.finished():
+            self.advance(command)
+
+    def on_tick(self) -> None:
+        if self.finished():
+            self.timer.cancel()
+            return
+        if self.latest is None or self.latest[0] != self.obs.step:
+            self.misses += 1      # no command for this step yet: hold the last one
+        command = self.latest[1] if self.latest is not None else [0.0] * 4
+        self.advance(command)
+
+    def close(self) -> None:
+        if self.extra["stepping"] == "realtime":
+            self.get_logger().info(f"late commands held over: {self.misses}")
+        self.sim.close()
+
+
+NODE = SimNode  # what a composed graph (hk_h2.container) instantiates
+
+
+def main(args=None) -> int:
+    return spin_node(SimNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
