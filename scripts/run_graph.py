@@ -11,7 +11,6 @@ Exit status: 0 done, 1 the graph failed (a node died, discovery timed out), 2 ba
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import time
 from pathlib import Path
@@ -62,7 +61,6 @@ def main(argv=None) -> int:
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
     say(f"paradigm {cfg.paradigm}, seed {cfg.seed}: {sup.steps} steps ({sup.steps * cfg.sim.control_dt:.0f} s "
         f"simulated) -> {run_dir}")
     try:

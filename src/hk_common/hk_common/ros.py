@@ -6,6 +6,7 @@ the entries are in ``layout.dim[0].label`` (comma separated), so tools and forei
 """
 from __future__ import annotations
 
+import array
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -17,7 +18,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 
 from .config import ConfigError, FieldSpec, specs, updated
 
@@ -35,19 +36,31 @@ TOPICS = {
     "h1_state": ("step", "E") + tuple(f"C_{w}" for w in WHEELS) + tuple(f"A_{w}" for w in WHEELS),
 }
 
-# Lock-step needs every message: reliable, a history deep enough that nothing in flight is dropped, and
-# transient-local so that a subscriber matched a little late still gets the first steps (no start-up race).
-LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1000,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# Lock-step needs every message: reliable and keep-all, so a slow reader (a recorder, a probe) makes the writer
+# wait instead of losing samples. (Volatile: the supervisor starts the graph only once every endpoint is matched.)
+LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL,
+                          durability=DurabilityPolicy.VOLATILE)
+
+
+_LAYOUTS: dict[str, MultiArrayLayout] = {}
+
+
+def layout(topic: str) -> MultiArrayLayout:
+    """The (shared, never modified) layout of a topic: one dimension labelled with the entry names."""
+    if topic not in _LAYOUTS:
+        labels = TOPICS[topic]
+        _LAYOUTS[topic] = MultiArrayLayout(dim=[MultiArrayDimension(label=",".join(labels), size=len(labels),
+                                                                    stride=len(labels))])
+    return _LAYOUTS[topic]
 
 
 def pack(topic: str, step: int, values: Sequence[float]) -> Float64MultiArray:
-    labels = TOPICS[topic]
-    data = [float(step), *map(float, values)]
-    if len(data) != len(labels):
-        raise ValueError(f"{topic}: {len(data)} entries for layout {labels}")
-    msg = Float64MultiArray(data=data)
-    msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(data), stride=len(data))]
+    data = array.array("d", (float(step), *values))
+    if len(data) != len(TOPICS[topic]):
+        raise ValueError(f"{topic}: {len(data)} entries for layout {TOPICS[topic]}")
+    msg = Float64MultiArray()
+    msg.layout = layout(topic)
+    msg.data = data
     return msg
 
 
@@ -57,18 +70,19 @@ class BadMessage(ValueError):
 
 def unpack(topic: str, msg: Float64MultiArray) -> tuple[int, list[float]]:
     """(step, values) of a message; BadMessage if its length, step or values are wrong."""
-    data = list(msg.data)
+    data = msg.data
     n = len(TOPICS[topic])
     if len(data) != n:
         raise BadMessage(f"{topic}: expected {n} entries ({','.join(TOPICS[topic])}), got {len(data)}")
     if not all(math.isfinite(v) for v in data):
-        raise BadMessage(f"{topic}: non-finite entries {data}")
+        raise BadMessage(f"{topic}: non-finite entries {list(data)}")
     step = data[0]
     if step < 0 or step != int(step) or step > 2 ** 53:
         raise BadMessage(f"{topic}: step {step} is not a non-negative integer")
-    if any(abs(v) > 1e12 for v in data[1:]):
-        raise BadMessage(f"{topic}: implausibly large entries {data}")
-    return int(step), data[1:]
+    values = data[1:].tolist()
+    if any(abs(v) > 1e12 for v in values):
+        raise BadMessage(f"{topic}: implausibly large entries {values}")
+    return int(step), values
 
 
 # -- parameters ---------------------------------------------------------------------------------------------------

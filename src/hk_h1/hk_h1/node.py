@@ -13,7 +13,9 @@ CONSTRUCTION_KEYS = ("coupled", "s4delay", "s4avg", "init_scale")
 
 class H1Node(HkNode):
     def __init__(self, **kwargs):
-        super().__init__("hk_h1", HomeokineticConfig, fixed=CONSTRUCTION_KEYS, **kwargs)
+        super().__init__("hk_h1", HomeokineticConfig, extra={
+            "state_period": (10, "publish h1_state every this many steps (0: never)")}, fixed=CONSTRUCTION_KEYS,
+            **kwargs)
         self.controller = Homeokinetic(4, 4, derive_rng(self.extra["seed"], "h1"), self.config)
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
@@ -26,8 +28,10 @@ class H1Node(HkNode):
     def act(self, step: int, inputs) -> None:
         y = self.controller.step(np.asarray(inputs[0]))
         self.pub_motors.publish(pack("motors_c", step, y))
-        c = self.controller
-        self.pub_state.publish(pack("h1_state", step, [c.E, *np.diag(c.C), *np.diag(c.A)]))
+        period = self.extra["state_period"]
+        if period > 0 and step % period == 0:
+            c = self.controller
+            self.pub_state.publish(pack("h1_state", step, [c.E, *np.diag(c.C), *np.diag(c.A)]))
 
 
 NODE = H1Node  # what a composed graph (hk_h2.container) instantiates

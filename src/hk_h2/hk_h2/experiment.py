@@ -42,7 +42,7 @@ SECTIONS = {"hk_sim": SimConfig, "hk_pre": PrePostConfig, "hk_h1": HomeokineticC
 # Parameters the nodes have beyond their core configuration; the batch runner reads the ones it needs.
 _COMMON = {"seed", "stepping", "use_sim_time"}
 NODE_KEYS = {"hk_sim": _COMMON | {"realtime_factor", "gui", "max_steps"}, "hk_pre": _COMMON, "hk_post": _COMMON,
-             "hk_h1": _COMMON, "hk_h2": _COMMON | {"control_dt", "q_table_in", "q_table_out"}}
+             "hk_h1": _COMMON | {"state_period"}, "hk_h2": _COMMON | {"control_dt", "q_table_in", "q_table_out"}}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -23,11 +23,12 @@ import numpy as np
 import yaml
 
 from hk_common.config import ConfigError
-from hk_common.ros import TOPICS
+from hk_common.ros import TOPICS, make_executor
 
 from .experiment import TRACE_COLUMNS, ExperimentConfig, window_stats, write_run_dir
 
 STOP_GRACE_S = 4.0
+TRACE_TOPICS = ("pose", "wheel_velocities", "motor_commands", "b", "h2_status")   # what the trajectory needs
 
 
 class GraphError(RuntimeError):
@@ -121,6 +122,7 @@ class Supervisor:
         self.rows: dict[int, dict] = {}
         self.status = None
         self.killed_hard = False
+        self.started = self.ended = None
 
     # -- the run -----------------------------------------------------------------------------------------------
     def run(self) -> dict:
@@ -131,18 +133,22 @@ class Supervisor:
         (self.run_dir / "logs").mkdir(exist_ok=True)
         params = self.write_params()
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
         rclpy.init(signal_handler_options=SignalHandlerOptions.NO)   # Ctrl-C is ours: stop the nodes first
+        # Also when started in the background (SIGINT ignored) or by a tool that sends SIGTERM.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, _raise_interrupt)
         recorder = None
         t0 = time.perf_counter()
         complete = False
         try:
             self.start_processes(params)
-            recorder = Recorder(self.namespace, self.run_dir / "bag", self.on_message)
-            executor = SingleThreadedExecutor()
+            self.write_graph_info(lock.domain_id)
+            recorder = Recorder(self.namespace, self.run_dir / "bag", self.on_message, self.cfg.paradigm)
+            executor = make_executor()
             executor.add_node(recorder.node)
-            self.wait_and_start(recorder.node, executor)
+            self.wait_and_start(recorder.node, executor, recorder)
+            self.started = time.perf_counter()
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
                           f"{', '.join(self.procs)} ({'composed' if self.composed else 'one process each'})")
             complete = self.watch(executor, t0)
@@ -185,10 +191,17 @@ class Supervisor:
             cmd = [sys.executable, "-m", n.module] if n.module else [n.executable]
             self.launch(n.name, cmd + self.node_args(n, params))
 
+    def write_graph_info(self, domain_id: int) -> None:
+        """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
+        info = {"domain_id": domain_id, "namespace": self.namespace, "supervisor_pid": os.getpid(),
+                "pids": {name: proc.pid for name, proc in self.procs.items()}}
+        (self.run_dir / "graph.json").write_text(json.dumps(info, indent=1))
+
     def launch(self, name: str, cmd: list[str]) -> None:
         log = open(self.run_dir / "logs" / f"{name}.log", "w")
         self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                            start_new_session=True, env=os.environ.copy())
+                                            start_new_session=True, env=os.environ.copy(),
+                                            preexec_fn=_die_with_parent)
         log.close()
 
     def check_processes(self) -> None:
@@ -205,7 +218,7 @@ class Supervisor:
             return "  (no log)"
         return "\n".join("  " + line for line in text[-lines:]) or "  (empty log)"
 
-    def wait_and_start(self, node, executor) -> None:
+    def wait_and_start(self, node, executor, recorder) -> None:
         from std_srvs.srv import Trigger
         expected = {n.name for n in self.nodes}
         deadline = time.monotonic() + self.discovery_timeout
@@ -216,11 +229,16 @@ class Supervisor:
             executor.spin_once(timeout_sec=0.05)
             seen = {name for name, ns in node.get_node_names_and_namespaces() if ns == self.namespace}
             missing = expected - seen
-            if not missing and client.service_is_ready():
+            if not missing and client.service_is_ready() and recorder.matched():
                 break
         else:
-            what = f"node(s) {', '.join(sorted(missing))}" if missing else "the service hk_sim/start"
+            what = (f"node(s) {', '.join(sorted(missing))}" if missing else
+                    "the service hk_sim/start" if not client.service_is_ready() else
+                    f"publishers of {', '.join(recorder.unmatched())}")
             raise GraphError(f"{what} not discovered within {self.discovery_timeout:.0f} s")
+        settle = time.monotonic() + 0.5    # discovery seen here: give the nodes' own endpoints time to match
+        while time.monotonic() < settle:
+            executor.spin_once(timeout_sec=0.05)
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -239,6 +257,7 @@ class Supervisor:
                 self.check_processes()
                 next_report = time.monotonic() + 2.0
                 self.report(t0)
+        self.ended = time.perf_counter()
         return True
 
     def row_complete(self, k: int) -> bool:
@@ -292,15 +311,29 @@ class Supervisor:
     def write_outputs(self, wall: float, complete: bool) -> dict:
         trace = self.trace()
         st = self.status
+        stepping_s = (self.ended or time.perf_counter()) - self.started if self.started else 0.0
         summary = {"paradigm": self.cfg.paradigm, "seed": self.cfg.seed, "complete": complete,
                    "steps": int(len(trace)), "simulated_s": float(len(trace) * self.cfg.sim.control_dt),
-                   "wall_s": wall, "graph": "composed" if self.composed else "processes",
+                   "wall_s": wall, "stepping_s": stepping_s,
+                   "steps_per_s": len(trace) / stepping_s if stepping_s > 0 else 0.0, "graph": "composed" if self.composed else "processes",
                    "stepping": self.stepping,
                    "goals_normal": int(st[2]) if st else 0, "goals_defect": int(st[3]) if st else 0,
                    "goals_outside_tests": int(st[4]) if st else 0}
         summary.update(window_stats(self.cfg, trace))
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
         return summary
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: SIGTERM it when the supervisor dies, even by SIGKILL (Linux), so no orphaned
+    node lingers in a domain that the next run may reuse."""
+    import ctypes
+    PR_SET_PDEATHSIG = 1
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
 
 
 def clean_shared_memory() -> None:
@@ -315,15 +348,16 @@ class Recorder:
     """Subscribes to every topic of the graph, writes each message to the bag and hands the decoded ones to the
     supervisor. Deep reliable queues: in lock-step nothing is lost (see ros2-on-pypi.md on depth-1 recorders)."""
 
-    def __init__(self, namespace: str, bag_dir: Path, on_message: Callable[[str, list[float]], None]):
+    def __init__(self, namespace: str, bag_dir: Path, on_message: Callable[[str, list[float]], None],
+                 paradigm: str):
         import rclpy
-        from rclpy.serialization import deserialize_message
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
         from hk_common.ros import LOCKSTEP_QOS
-        from .bag import BagWriter
+        from .bag import BagWriter, float64_array_data
         self.node = rclpy.create_node("hk_recorder", namespace=namespace)
+        self.paradigm = paradigm
         topics = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in TOPICS}
         topics["/clock"] = "rosgraph_msgs/msg/Clock"
         self.bag = BagWriter(bag_dir, topics)
@@ -333,11 +367,20 @@ class Recorder:
 
             def callback(raw, topic=name, full=full):
                 self.bag.write(full, raw)
-                on_message(topic, list(deserialize_message(raw, Float64MultiArray).data))
+                if topic in TRACE_TOPICS:
+                    on_message(topic, float64_array_data(raw))
             self.subs.append(self.node.create_subscription(Float64MultiArray, full, callback, LOCKSTEP_QOS,
                                                            raw=True))
         self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
                                                        10, raw=True))
+
+    def unmatched(self) -> list[str]:
+        """Topics the graph publishes in this paradigm whose publishers this recorder has not matched yet."""
+        expected = set(TOPICS) - ({"sensors_c", "motors_c", "h1_state", "b"} if self.paradigm == "m" else set())
+        return sorted(t for t, sub in zip(TOPICS, self.subs) if t in expected and sub.get_publisher_count() == 0)
+
+    def matched(self) -> bool:
+        return not self.unmatched()
 
     def close(self) -> None:
         self.bag.close()

@@ -1,4 +1,4 @@
-"""The square arena: ground, walls, obstacle boxes (one static body) and goal markers (visual only)."""
+"""The square arena: ground, walls, obstacle boxes and goal markers (visual only)."""
 from __future__ import annotations
 
 import pybullet as p
@@ -22,23 +22,24 @@ def _boxes(cfg: SimConfig) -> list[tuple[tuple[float, float, float], tuple[float
     return walls + obstacles
 
 
-def build_arena(client: int, cfg: SimConfig) -> tuple[int, int]:
-    """Create ground and arena in ``client``; return (ground id, arena id). The arena is one static body so that
-    a single contact query tells whether the robot touches any wall or obstacle."""
+def build_arena(client: int, cfg: SimConfig) -> int:
+    """Create ground, walls, obstacles and goal markers in ``client``; return the ground's id.
+
+    Every box is a body of its own: one compound body would span the whole arena, so the broad phase would pair
+    it with the robot at every step and the narrow phase would test all its boxes (several times slower).
+    """
     ground_shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
     ground = p.createMultiBody(0, ground_shape, physicsClientId=client)
     p.changeDynamics(ground, -1, lateralFriction=1.0, physicsClientId=client)
-    boxes = _boxes(cfg)
-    shape = p.createCollisionShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=[b[1] for b in boxes],
-                                        collisionFramePositions=[b[0] for b in boxes], physicsClientId=client)
-    visual = p.createVisualShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=[b[1] for b in boxes],
-                                      visualFramePositions=[b[0] for b in boxes],
-                                      rgbaColors=[(0.55, 0.55, 0.6, 1)] * len(boxes), physicsClientId=client)
-    arena = p.createMultiBody(0, shape, visual, physicsClientId=client)
-    # Smooth walls: a robot pressed against one can still turn away or slide along it.
-    p.changeDynamics(arena, -1, lateralFriction=WALL_FRICTION, physicsClientId=client)
+    for centre, half in _boxes(cfg):
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
+        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.55, 0.6, 1),
+                                     physicsClientId=client)
+        box = p.createMultiBody(0, shape, visual, basePosition=centre, physicsClientId=client)
+        # Smooth walls: a robot pressed against one can still turn away or slide along it.
+        p.changeDynamics(box, -1, lateralFriction=WALL_FRICTION, physicsClientId=client)
     marker = p.createVisualShape(p.GEOM_SPHERE, radius=GOAL_MARKER_RADIUS, rgbaColor=(0.1, 0.7, 0.2, 0.8),
                                  physicsClientId=client)
     for gx, gy in cfg.goal_points:
         p.createMultiBody(0, -1, marker, basePosition=(gx, gy, GOAL_MARKER_RADIUS), physicsClientId=client)
-    return ground, arena
+    return ground

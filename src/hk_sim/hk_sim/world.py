@@ -76,7 +76,7 @@ class Simulator:
         self._joints = list(range(WHEELS))
         self._zeros = [0.0] * WHEELS
         self._defect_sign = [-1.0 if i == self.cfg.defect_motor else 1.0 for i in range(WHEELS)]
-        self.robot = self.arena = -1
+        self.robot = self.ground = -1
         self.step_count = 0
 
     # -- episode -----------------------------------------------------------------------------------------------
@@ -86,7 +86,7 @@ class Simulator:
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0, physicsClientId=c)
-        _, self.arena = build_arena(c, cfg)
+        self.ground = build_arena(c, cfg)
         self.robot = build_robot(c, cfg.start_x, cfg.start_y, cfg.start_yaw, cfg.wheel_friction,
                                  cfg.wheel_lateral_friction)
         # pybullet gives new joints a stiff default velocity motor; switch it off, `servo` replaces it.
@@ -137,6 +137,7 @@ class Simulator:
         (x, y, _), orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
         (vx, vy, _), (_, _, wz) = p.getBaseVelocity(self.robot, physicsClientId=c)
         yaw = math.atan2(2.0 * (orn[3] * orn[2] + orn[0] * orn[1]), 1.0 - 2.0 * (orn[1] ** 2 + orn[2] ** 2))
-        contact = bool(p.getContactPoints(self.robot, self.arena, physicsClientId=c))
+        ground = self.ground
+        contact = any(cp[2] != ground for cp in p.getContactPoints(self.robot, physicsClientId=c))
         return Observation(self.step_count, self.time, wheel, np.array([x, y, yaw]), np.array([vx, vy, wz]),
                            contact, defect)

@@ -1,0 +1,144 @@
+"""The real ROS 2 graph, one process per node, checked from this separate test process."""
+import json
+import os
+import signal
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hk_common.ros import TOPICS
+from hk_h2.bag import read_bag
+from hk_h2.experiment import Run, load_experiment, read_trace
+from graph_helpers import ROOT, Probe, alive, interrupt, start_graph, wait_for_step, wait_graph_info
+
+pytestmark = pytest.mark.timeout(240)
+
+
+def fastdds_shm_files() -> set:
+    return {f for f in os.listdir("/dev/shm") if "fastrtps" in f or "fast_datasharing" in f}
+
+
+@pytest.fixture(scope="module")
+def live(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("live")
+    shm_before = fastdds_shm_files()
+    proc = start_graph(run_dir, "--steps", "19000")
+    info = wait_graph_info(run_dir, proc)
+    probe = Probe(info["domain_id"])
+    for topic in TOPICS:
+        probe.listen(f"/hk/{topic}")
+    wait_for_step(run_dir, proc, probe, 0)
+    wait_for_step(run_dir, proc, probe, max(700, probe.last_step + 300))   # past the H1-only minute: b changes
+    probe.spin(1.0)                                  # take in what the other topics delivered meanwhile
+    yield {"proc": proc, "info": info, "probe": probe, "run_dir": run_dir, "shm_before": shm_before}
+    probe.close()
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+
+
+def test_every_documented_topic_exists_with_its_type_and_labels(live):
+    probe = live["probe"]
+    types = dict(probe.node.get_topic_names_and_types())
+    for topic, labels in TOPICS.items():
+        assert types.get(f"/hk/{topic}") == ["std_msgs/msg/Float64MultiArray"], topic
+        msg = probe.messages[f"/hk/{topic}"][-1]
+        assert msg.layout.dim[0].label == ",".join(labels)
+        assert len(msg.data) == len(labels)
+    assert types.get("/clock") == ["rosgraph_msgs/msg/Clock"]
+    nodes = {name for name, ns in probe.node.get_node_names_and_namespaces() if ns == "/hk"}
+    assert {"hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"} <= nodes
+
+
+def test_observed_messages_satisfy_the_papers_equations(live):
+    probe = live["probe"]
+    by_step = {}
+    for topic in ("wheel_velocities", "sensors_c", "motors_c", "motor_commands", "b"):
+        for msg in probe.messages[f"/hk/{topic}"]:
+            by_step.setdefault(int(msg.data[0]), {})[topic] = np.array(msg.data[1:])
+    checked = 0
+    for k, row in by_step.items():
+        prev = by_step.get(k - 1, {})
+        if k > 0 and {"wheel_velocities", "sensors_c"} <= set(row) and "b" in prev:
+            assert np.allclose(row["sensors_c"] * prev["b"], row["wheel_velocities"], rtol=1e-12, atol=1e-15)
+            checked += 1
+        if {"motors_c", "motor_commands", "b"} <= set(row):
+            assert np.allclose(row["motor_commands"], row["b"] * row["motors_c"], rtol=1e-12, atol=1e-15)
+            checked += 1
+    assert checked > 200
+    b_values = {tuple(row["b"]) for row in by_step.values() if "b" in row}
+    assert len(b_values) > 1, "H2 never changed b: the equations were only checked for b = 1"
+
+
+def test_a_bad_parameter_is_refused_at_run_time_with_its_reason(live):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import GetParameters, SetParameters
+    probe = live["probe"]
+
+    def set_param(node, name, value: ParameterValue):
+        req = SetParameters.Request(parameters=[Parameter(name=name, value=value)])
+        return probe.call(SetParameters, f"/hk/{node}/set_parameters", req).results[0]
+
+    bad = set_param("hk_h1", "eps", ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=-1.0))
+    assert not bad.successful and "eps" in bad.reason
+    wrong_type = set_param("hk_h1", "eps", ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="x"))
+    assert not wrong_type.successful
+    fixed = set_param("hk_h2", "paradigm", ParameterValue(type=ParameterType.PARAMETER_STRING, string_value="m"))
+    assert not fixed.successful
+    good = set_param("hk_h1", "eps", ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.05))
+    assert good.successful
+    got = probe.call(GetParameters, "/hk/hk_h1/get_parameters", GetParameters.Request(names=["eps"]))
+    assert got.values[0].double_value == 0.05
+    step = probe.last_step
+    wait_for_step(live["run_dir"], live["proc"], probe, step + 20)   # and the graph runs on
+
+
+def test_sigint_stops_every_node_and_leaves_a_readable_run(live):
+    proc, info, run_dir = live["proc"], live["info"], live["run_dir"]
+    live["probe"].close()                      # the probe's own DDS participant has shared memory too
+    took = interrupt(proc)
+    assert proc.returncode == 130
+    assert took < 5.0 + 1.0
+    time.sleep(0.2)
+    assert not any(alive(pid) for pid in info["pids"].values())
+    assert fastdds_shm_files() <= live["shm_before"]
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["complete"] is False and summary["steps"] > 150
+    assert len(read_trace(run_dir / "trajectory.csv")) == summary["steps"]
+    topics = {t for t, _, _ in read_bag(run_dir / "bag")}
+    assert f"/hk/pose" in topics and "/clock" in topics
+
+
+@pytest.mark.parametrize("composed", [False, True], ids=["processes", "composed"])
+def test_lockstep_graph_is_bit_identical_to_the_batch_runner(tmp_path, composed):
+    steps = 650
+    args = ["--steps", str(steps), "--seed", "3"] + (["--composed"] if composed else [])
+    proc = start_graph(tmp_path, *args)
+    assert proc.wait(timeout=180) == 0, proc.stderr.read()
+    graph = read_trace(tmp_path / "trajectory.csv")
+    run = Run(load_experiment(ROOT / "config" / "paper.yaml", seed=3))
+    batch = np.array([run.step() for _ in range(steps)])
+    run.close()
+    assert graph.shape == batch.shape == (steps, batch.shape[1])
+    assert np.array_equal(graph, batch)
+
+
+def test_a_killed_node_stops_the_run_and_is_named(tmp_path):
+    proc = start_graph(tmp_path, "--steps", "19000")
+    info = wait_graph_info(tmp_path, proc)
+    probe = Probe(info["domain_id"])
+    probe.listen("/hk/pose")
+    try:
+        wait_for_step(tmp_path, proc, probe, 30)
+        os.kill(info["pids"]["hk_h1"], signal.SIGKILL)
+        t0 = time.monotonic()
+        assert proc.wait(timeout=15) == 1
+        assert time.monotonic() - t0 < 2.0 + 4.5      # noticed within 2 s, then the others get their grace time
+        err = proc.stderr.read()
+        assert "hk_h1" in err and "died" in err
+        time.sleep(0.2)
+        assert not any(alive(pid) for pid in info["pids"].values())
+        assert (tmp_path / "summary.json").exists()
+    finally:
+        probe.close()
