@@ -105,11 +105,43 @@ def controller(args) -> dict:
     return out
 
 
+@bench
+def graph(args) -> dict:
+    """Control steps per second of the batch runner, the composed graph and the multi-process graph (lock-step,
+    recording every topic), and the memory of the whole graph; the same configuration and number of steps."""
+    import subprocess
+    import tempfile
+    from hk_h2.experiment import Run, load_experiment
+    root = Path(__file__).resolve().parents[1]
+    cfg = load_experiment(root / "config" / "paper.yaml")
+    steps = args.graph_steps
+    out = {"steps": steps}
+
+    def batch():
+        run = Run(cfg)
+        for _ in range(steps):
+            run.step()
+        run.close()
+    out["batch_steps_per_s"] = steps / timed(batch, 1)
+    for name, extra in (("composed", ["--composed"]), ("processes", [])):
+        with tempfile.TemporaryDirectory() as tmp:
+            subprocess.run([sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--steps", str(steps),
+                            "--run-dir", tmp, *extra], check=True)
+            summary = json.loads((Path(tmp) / "summary.json").read_text())
+        out[f"{name}_steps_per_s"] = summary["steps_per_s"]
+        out[f"{name}_vs_batch"] = summary["steps_per_s"] / out["batch_steps_per_s"]
+        out[f"{name}_rss_mb_nodes"] = summary["rss_mb"].get("nodes", 0.0)
+        out[f"{name}_rss_mb_supervisor"] = summary["rss_mb"].get("supervisor", 0.0)
+    out["target"] = "composed >= 85 % of batch, processes >= 50 % of batch"
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=2000, help="control steps per measurement (default 2000)")
     ap.add_argument("--repeats", type=int, default=5, help="repeats per figure, the median is kept (default 5)")
     ap.add_argument("--json", type=Path, default=Path("runs/bench.json"), help="where to write the figures")
+    ap.add_argument("--graph-steps", type=int, default=3000, help="control steps of the graph benchmark")
     ap.add_argument("--only", nargs="*", choices=sorted(BENCHES), help="run only these benchmarks")
     args = ap.parse_args(argv)
     results = RESULTS

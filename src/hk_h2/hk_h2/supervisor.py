@@ -123,6 +123,7 @@ class Supervisor:
         self.status = None
         self.killed_hard = False
         self.started = self.ended = None
+        self.rss_mb = {}
 
     # -- the run -----------------------------------------------------------------------------------------------
     def run(self) -> dict:
@@ -258,7 +259,19 @@ class Supervisor:
                 next_report = time.monotonic() + 2.0
                 self.report(t0)
         self.ended = time.perf_counter()
+        self.rss_mb = self.graph_rss_mb()
         return True
+
+    def graph_rss_mb(self) -> dict:
+        """Resident memory of the node processes and of this supervisor (recorder included), in MB."""
+        import psutil
+        nodes = 0.0
+        for proc in self.procs.values():
+            try:
+                nodes += psutil.Process(proc.pid).memory_info().rss
+            except psutil.Error:
+                pass
+        return {"nodes": nodes / 2 ** 20, "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
 
     def row_complete(self, k: int) -> bool:
         row = self.rows.get(k)
@@ -315,7 +328,7 @@ class Supervisor:
         summary = {"paradigm": self.cfg.paradigm, "seed": self.cfg.seed, "complete": complete,
                    "steps": int(len(trace)), "simulated_s": float(len(trace) * self.cfg.sim.control_dt),
                    "wall_s": wall, "stepping_s": stepping_s,
-                   "steps_per_s": len(trace) / stepping_s if stepping_s > 0 else 0.0, "graph": "composed" if self.composed else "processes",
+                   "steps_per_s": len(trace) / stepping_s if stepping_s > 0 else 0.0, "rss_mb": self.rss_mb, "graph": "composed" if self.composed else "processes",
                    "stepping": self.stepping,
                    "goals_normal": int(st[2]) if st else 0, "goals_defect": int(st[3]) if st else 0,
                    "goals_outside_tests": int(st[4]) if st else 0}

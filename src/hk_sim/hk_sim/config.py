@@ -29,7 +29,7 @@ class SimConfig:
     start_yaw: float = param(0.0, "start heading in rad (0 = facing +x)", lo=-3.2, hi=3.2)
     wheel_speed: float = param(15.0, "wheel rate in rad/s per unit command", lo=0.0, hi=1000.0, lo_open=True)
     max_torque: float = param(1.5, "wheel motor torque limit in N m", lo=0.0, hi=1000.0, lo_open=True)
-    motor_gain: float = param(0.5, "wheel servo stiffness: torque = gain * (target - rate) in N m s/rad, "
+    motor_gain: float = param(1.5, "wheel servo stiffness: torque = gain * (target - rate) in N m s/rad, "
                               "clipped at max_torque", lo=0.0, hi=5.0, lo_open=True)
     wheel_friction: float = param(3.0, "wheel-ground friction along the rolling direction (LpzRobots rubber: roughness 3)", lo=0.0, hi=10.0,
                                   lo_open=True)

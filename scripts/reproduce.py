@@ -1,0 +1,232 @@
+#!/usr/bin/env python3
+"""Reproduce the paper's results: paradigms h, p, m with 10 seeds each, every run the full schedule (learning,
+normal test, defect, defective test); then figure 3 (goals per paradigm and case), figure 2 (traces of one run per
+paradigm), a results table and a Markdown report beside the paper's figures.
+
+    python scripts/reproduce.py                     # 30 runs, batch runner, all cores
+    python scripts/reproduce.py --quick             # a short schedule, one seed: the smoke variant
+    python scripts/reproduce.py --graph --jobs 1    # every run through the real ROS 2 graph
+
+Resumable: a finished run (its summary.json says complete, for the same configuration) is kept and skipped on a
+rerun; an interrupted run leaves no half-written result. Every run directory holds its complete config.yaml, so
+any single run can be repeated on its own: `python scripts/run_graph.py --config <run>/config.yaml`.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import json
+import multiprocessing as mp
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from hk_h2.experiment import ExperimentConfig, load_experiment, read_trace, run_batch
+from hk_h2.qlearning import write_atomic
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = {"h": 2.5, "p": 27.0, "m": 34.0}
+# The smoke variant: the same phases, each much shorter (H1 alone 20 s, learning to 60 s, decay to 90 s,
+# normal test 90-150 s, defect at 155 s, defective test 160-220 s).
+QUICK = {"h2": {"h1_only_end": 20.0, "constant_end": 60.0, "decay_end": 90.0, "test_normal_start": 90.0,
+                "test_normal_end": 150.0, "test_defect_start": 160.0, "test_defect_end": 220.0,
+                "training_goal_period": 20.0},
+         "sim": {"defect_time": 155.0}}
+COLUMNS = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect",
+           "collisions_normal", "collisions_defect", "goals_outside_tests", "wall_s", "graph")
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", type=Path, default=ROOT / "runs" / "reproduce", help="output directory")
+    ap.add_argument("--config-dir", type=Path, default=ROOT / "config",
+                    help="where paper.yaml, paper_h.yaml and paper_m.yaml are")
+    ap.add_argument("--paradigms", nargs="+", default=["h", "p", "m"], choices=["h", "p", "m"])
+    ap.add_argument("--seeds", nargs="+", type=int, help="seeds (default 1..--runs)")
+    ap.add_argument("--runs", type=int, default=10, help="runs per paradigm when --seeds is not given")
+    ap.add_argument("--jobs", type=int, default=mp.cpu_count(), help="runs in parallel (default: all cores)")
+    ap.add_argument("--quick", action="store_true", help="short schedule, one seed unless --seeds is given")
+    ap.add_argument("--graph", action="store_true", help="run every run through the ROS 2 graph")
+    args = ap.parse_args(argv)
+    if args.seeds is None:
+        args.seeds = [1] if args.quick else list(range(1, args.runs + 1))
+    return args
+
+
+def experiment(args, paradigm: str, seed: int) -> ExperimentConfig:
+    cfg = load_experiment(args.config_dir / ("paper.yaml" if paradigm == "p" else f"paper_{paradigm}.yaml"),
+                          seed=seed)
+    return cfg.with_changes(**QUICK) if args.quick else cfg
+
+
+def fingerprint(cfg: ExperimentConfig) -> str:
+    return hashlib.sha256(yaml.safe_dump(cfg.to_params(), sort_keys=True).encode()).hexdigest()[:16]
+
+
+def finished(run_dir: Path, cfg: ExperimentConfig) -> dict | None:
+    try:
+        summary = json.loads((run_dir / "summary.json").read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    ok = summary.get("complete") and summary.get("fingerprint") == fingerprint(cfg)
+    return summary if ok else None
+
+
+def run_one(job) -> dict:
+    """One run, in a worker process; its result files appear complete or not at all."""
+    args, paradigm, seed = job
+    cfg = experiment(args, paradigm, seed)
+    run_dir = args.out / "runs" / f"{paradigm}_s{seed}"
+    if args.graph:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        cfg.dump(run_dir / "experiment.yaml")
+        proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--quiet",
+                               "--config", str(run_dir / "experiment.yaml"), "--run-dir", str(run_dir)],
+                              capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"graph run {paradigm} seed {seed} failed: {proc.stderr.strip()}")
+        summary = json.loads((run_dir / "summary.json").read_text())
+    else:
+        summary = run_batch(cfg, run_dir)
+    summary["fingerprint"] = fingerprint(cfg)
+    write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
+    return summary
+
+
+def run_all(args) -> list[dict]:
+    jobs, results = [], []
+    for paradigm in args.paradigms:
+        for seed in args.seeds:
+            cfg = experiment(args, paradigm, seed)
+            done = finished(args.out / "runs" / f"{paradigm}_s{seed}", cfg)
+            if done:
+                results.append(done)
+            else:
+                jobs.append((args, paradigm, seed))
+    total = len(jobs) + len(results)
+    print(f"{total} runs: {len(results)} already done, {len(jobs)} to run on {args.jobs} worker(s)", flush=True)
+    t0 = time.perf_counter()
+    if jobs:
+        with mp.get_context("spawn").Pool(max(1, min(args.jobs, len(jobs)))) as pool:
+            for k, summary in enumerate(pool.imap_unordered(run_one, jobs), 1):
+                results.append(summary)
+                elapsed = time.perf_counter() - t0
+                left = elapsed / k * (len(jobs) - k)
+                print(f"  {k}/{len(jobs)} runs done ({summary['paradigm']} seed {summary['seed']}: "
+                      f"{summary['goals_normal']} / {summary['goals_defect']} goals), "
+                      f"{summary['simulated_s'] / 60:.0f} min simulated each, {elapsed:.0f} s elapsed, "
+                      f"about {left:.0f} s left", flush=True)
+    return sorted(results, key=lambda s: ("hpm".index(s["paradigm"]), s["seed"]))
+
+
+def write_table(path: Path, results: list[dict]) -> None:
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, COLUMNS, extrasaction="ignore")
+        w.writeheader()
+        for r in results:
+            w.writerow(r)
+    tmp.replace(path)
+
+
+def goals(results, paradigm, case):
+    return np.array([r[f"goals_{case}"] for r in results if r["paradigm"] == paradigm], dtype=float)
+
+
+def figure3(path: Path, results: list[dict], paradigms) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    labels, data = [], []
+    for case, mark in (("normal", ""), ("defect", "*")):
+        for p in paradigms:
+            labels.append(p + mark)
+            data.append(goals(results, p, case))
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    ax.boxplot(data, tick_labels=labels, showfliers=False)
+    rng = np.random.default_rng(0)
+    for i, d in enumerate(data, 1):
+        ax.plot(i + rng.uniform(-0.12, 0.12, len(d)), d, "o", ms=4, alpha=0.7, color="tab:blue")
+    for i, label in enumerate(labels, 1):
+        if label in PAPER:
+            ax.plot(i, PAPER[label], "r_", ms=22, mew=2, label="paper (normal case)" if i == 1 else None)
+    ax.set_ylabel("goals visited in 10 min")
+    ax.set_title("Figure 3: h pure homeokinesis, p framework, m manual primitives; * defective motor")
+    ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def figure2(path: Path, args, results: list[dict]) -> None:
+    from hk_h2.schedule import Schedule
+    from hk_sim.trace import plot_traces
+    panels, cfg = [], None
+    for p in args.paradigms:
+        seed = min(r["seed"] for r in results if r["paradigm"] == p)
+        cfg = experiment(args, p, seed)
+        trace = read_trace(args.out / "runs" / f"{p}_s{seed}" / "trajectory.csv")
+        a, b = Schedule(cfg.h2, cfg.sim.control_dt).windows["normal"]
+        n = next(r for r in results if r["paradigm"] == p and r["seed"] == seed)["goals_normal"]
+        panels.append((f"{p}: seed {seed}, normal test, {n} goals", trace[a:b, 2:4]))
+    plot_traces(path, cfg.sim, panels, cfg.h2.reach_radius, "Figure 2: traces in the normal test")
+
+
+def report(path: Path, args, results: list[dict], wall: float) -> None:
+    from scipy.stats import mannwhitneyu
+    lines = ["# Reproduction of figure 3", "",
+             f"{len(results)} runs ({', '.join(args.paradigms)} x seeds {args.seeds}), "
+             f"{'quick schedule' if args.quick else 'the full schedule of the paper'}, "
+             f"{'through the ROS 2 graph' if args.graph else 'batch runner'}; "
+             f"this invocation took {wall:.0f} s of wall time.", "",
+             "| paradigm | paper (normal) | normal: mean +- sd [min, max] | defective: mean +- sd [min, max] | "
+             "defective / normal |", "|---|---|---|---|---|"]
+    for p in args.paradigms:
+        n, d = goals(results, p, "normal"), goals(results, p, "defect")
+        ratio = d.mean() / n.mean() if n.mean() > 0 else float("nan")
+        lines.append(f"| {p} | {PAPER[p]:g} | {n.mean():.1f} +- {n.std(ddof=1) if len(n) > 1 else 0:.1f} "
+                     f"[{n.min():.0f}, {n.max():.0f}] | {d.mean():.1f} +- {d.std(ddof=1) if len(d) > 1 else 0:.1f} "
+                     f"[{d.min():.0f}, {d.max():.0f}] | {ratio:.2f} |")
+    lines += ["", "Two-sided Mann-Whitney U tests on goals per run:", ""]
+    pairs = [(a, b) for i, a in enumerate(args.paradigms) for b in args.paradigms[i + 1:]]
+    for case in ("normal", "defect"):
+        for a, b in pairs:
+            x, y = goals(results, a, case), goals(results, b, case)
+            if len(x) > 1 and len(y) > 1 and np.ptp(np.concatenate([x, y])) > 0:
+                u, pval = mannwhitneyu(x, y, alternative="two-sided")
+                lines.append(f"- {case}: {a} vs {b}: U = {u:.1f}, p = {pval:.3g}")
+    lines += ["", "Targets of the reproduction: normal test h about 2.5, p at least 27, m about 34; defective test "
+              "m at most a third of its normal figure, p at least 80 % of its normal figure.", "",
+              "![figure 3](figure3.png)", "", "![figure 2](figure2.png)", ""]
+    write_atomic(path, "\n".join(lines))
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    try:
+        results = run_all(args)
+    except KeyboardInterrupt:
+        print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
+        return 130
+    wall = time.perf_counter() - t0
+    write_atomic(args.out / "reproduction.json", json.dumps(
+        {"paradigms": args.paradigms, "seeds": args.seeds, "quick": args.quick, "graph": args.graph,
+         "configs": {p: str(args.config_dir / ("paper.yaml" if p == "p" else f"paper_{p}.yaml"))
+                     for p in args.paradigms}, "wall_s": wall}, indent=2))
+    write_table(args.out / "results.csv", results)
+    figure3(args.out / "figure3.png", results, args.paradigms)
+    figure2(args.out / "figure2.png", args, results)
+    report(args.out / "report.md", args, results, wall)
+    print(f"wrote {args.out}/results.csv, figure3.png, figure2.png, report.md ({wall:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,199 @@
+"""H2: angle, state, reward, Q-learning, schedule, Q-table files, the goal task."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from hk_common.config import ConfigError, build
+from hk_h2.goal_controller import GoalController, H2Config
+from hk_h2.goals import angle_reward, angle_state, goal_in_robot_frame, motion_angle, sign
+from hk_h2.qlearning import QTable, QTableError, load_tables, save_tables
+from hk_h2.schedule import Schedule
+
+
+def test_goal_vector_in_the_robot_frame():
+    # Robot at (1, 1) facing +y: a goal at (1, 3) is 2 m ahead, one at (3, 1) 2 m to the right.
+    pose = (1.0, 1.0, math.pi / 2)
+    assert goal_in_robot_frame(pose, (1.0, 3.0)) == pytest.approx((2.0, 0.0), abs=1e-12)
+    assert goal_in_robot_frame(pose, (3.0, 1.0)) == pytest.approx((0.0, 2.0), abs=1e-12)
+    assert goal_in_robot_frame(pose, (-1.0, 1.0)) == pytest.approx((0.0, -2.0), abs=1e-12)
+
+
+@pytest.mark.parametrize("forward, right, wheel0, expected", [
+    (10.0, 0.0, 0.5, 0.0),            # straight ahead, driving forward
+    (10.0, 10.0, 0.5, 45.0),          # ahead right
+    (10.0, -10.0, 0.5, -45.0),        # ahead left
+    (-10.0, 10.0, 0.5, 135.0),        # behind right, driving forward: turn right
+    (-10.0, -10.0, 0.5, -135.0),      # behind left
+    (-10.0, 0.0, 0.5, 180.0),         # straight behind: +180 (range (-180, 180])
+    (-10.0, 10.0, -0.5, 45.0),        # driving backwards, goal behind and right: ahead of the motion, right
+    (10.0, 0.0, -0.5, 180.0),         # driving backwards, goal straight ahead = behind the motion
+    (10.0, 10.0, -0.5, 135.0),
+    (0.0, 5.0, 0.5, 90.0),            # exactly abeam
+    (0.0, -5.0, 0.5, -90.0),
+    (10.0, 10.0, 0.0, 45.0),          # sign(0) = +1: standing counts as forward
+])
+def test_motion_angle_edge_cases(forward, right, wheel0, expected):
+    alpha = motion_angle(forward, right, wheel0)
+    assert alpha == pytest.approx(expected)
+    assert -180.0 < alpha <= 180.0
+
+
+def test_sign_of_zero_is_plus_one():
+    assert sign(0.0) == 1.0 and sign(-0.0) == 1.0 and sign(-1e-9) == -1.0
+
+
+@pytest.mark.parametrize("alpha, state", [(-5.0001, 0), (-5.0, 1), (0.0, 1), (5.0, 1), (5.0001, 2),
+                                          (180.0, 2), (-179.9, 0)])
+def test_state_thresholds(alpha, state):
+    assert angle_state(alpha, 5.0) == state
+
+
+@pytest.mark.parametrize("alpha, old, reward", [
+    (2.9, -2.9, 1.0),      # kept within +-3 degrees
+    (3.0, 0.0, 0.0),       # exactly on the boundary is not within
+    (2.0, 4.0, 0.0),
+    (7.0, 6.5, -1.0),      # drifting further right beyond 6
+    (7.0, 8.0, 0.0),       # right of 6 but coming back
+    (-7.0, -6.5, -1.0),    # drifting further left
+    (6.0, 5.0, 0.0),       # exactly 6 is not beyond
+    (180.0, 170.0, -1.0),
+])
+def test_reward_rule(alpha, old, reward):
+    assert angle_reward(alpha, old, 3.0, 6.0) == reward
+
+
+def test_q_table_prior_update_and_selection():
+    t = QTable(prior=1.0)
+    assert t.q.tolist() == [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+    # Q(0,2) += 0.1 (r + 0.9 max Q(1,:) - Q(0,2)) = 0.1 (0.5 + 0.9 * 1 - 0) = 0.14
+    t.update(0, 2, 0.5, 1, rate=0.1, discount=0.9)
+    assert t.q[0, 2] == pytest.approx(0.14)
+    assert t.visits[0, 2] == 1 and t.visits.sum() == 1
+    rng = np.random.default_rng(0)
+    assert all(t.select(0, 0.0, rng) == 0 for _ in range(20))    # greedy: argmax, ties to the lowest index
+    t.q[1] = 0.0
+    assert t.greedy(1) == 0
+    picks = [t.select(2, 1.0, rng) for _ in range(300)]            # full exploration: uniform
+    assert set(picks) == {0, 1, 2}
+
+
+def test_decayed_schedule_values():
+    cfg = build(H2Config)
+    s = Schedule(cfg, 0.1)
+    assert s.phase(599) == "h1_only" and s.phase(600) == "learning"
+    assert s.rates(1000, 0.1, 0.9, 0.5) == (0.1, 0.9)
+    # 4350 steps = 435 s: a quarter into the decay from 360 s to 660 s -> f = 0.75
+    rate, explore = s.rates(4350, 0.1, 0.9, 0.5)
+    assert rate == pytest.approx(0.075) and explore == pytest.approx(0.375)
+    assert s.rates(6600, 0.1, 0.9, 0.5) == (0.0, 0.0) and s.phase(6600) == "frozen"
+    assert s.window(6599) is None and s.window(6600) == "normal" and s.window(12599) == "normal"
+    assert s.window(12600) is None and s.window(13600) == "defect" and s.window(19599) == "defect"
+    assert s.steps == 19600
+
+
+def test_every_table_learns_from_the_shared_action_and_only_the_active_one_chooses():
+    cfg = build(H2Config, {"h1_only_end": 0.0})
+    h2 = GoalController(cfg, 0.1, np.random.default_rng(0))
+    wheel = np.array([0.5, 0.5, 0.5, 0.5])
+    h2.step(0, np.array([0.0, 0.0, 0.0]), wheel)            # tick: states stored, an action chosen
+    first = h2.action
+    h2.step(1, np.array([0.1, 0.0, 0.0]), wheel)            # no tick (every 2nd step)
+    assert h2.action == first
+    h2.step(2, np.array([0.2, 0.0, 0.3]), wheel)            # tick: all four tables learn (state, first action)
+    for table in h2.tables:
+        assert table.visits.sum() == 1
+        assert table.visits[:, first].sum() == 1
+    assert len({tuple(np.argwhere(t.visits)[0]) for t in h2.tables}) >= 2   # each from its own goal's state
+
+
+def test_goal_reached_advances_and_counts_only_in_a_test_window():
+    cfg = build(H2Config)
+    h2 = GoalController(cfg, 0.1, np.random.default_rng(0))
+    at_goal0 = np.array([-10.0, -10.5, 0.0])
+    h2.step(6000, at_goal0, np.ones(4))                     # training: counted as "other"
+    assert h2.task.active == 1 and h2.reached == {"normal": 0, "defect": 0, "other": 1}
+    h2.step(7000, np.array([10.0, 10.0, 0.0]), np.ones(4))  # goal 1 in the normal test
+    h2.step(14000, np.array([10.0, -9.0, 0.0]), np.ones(4))  # goal 2 in the defective test
+    assert h2.reached == {"normal": 1, "defect": 1, "other": 1} and h2.task.active == 3
+    with pytest.raises(ValueError, match="steps must increase"):
+        h2.step(14000, at_goal0, np.ones(4))
+
+
+def test_training_advances_the_goal_after_its_period():
+    h2 = GoalController(build(H2Config), 0.1, np.random.default_rng(0))
+    far = np.array([0.0, 0.0, 0.0])
+    for k in range(0, 1001):
+        h2.step(k, far, np.ones(4))
+    assert h2.task.active == 2                              # at 50 s and at 100 s
+    h2.step(7000, far, np.ones(4))
+    h2.step(7600, far, np.ones(4))                          # frozen: no forced switching
+    assert h2.task.active == 2
+
+
+def test_paradigm_outputs():
+    pose, wheel = np.array([0.0, 0.0, 0.0]), np.ones(4)
+    for paradigm, key in (("p", "b"), ("h", "b"), ("m", "motors")):
+        h2 = GoalController(build(H2Config, {"paradigm": paradigm, "h1_only_end": 0.0}), 0.1,
+                            np.random.default_rng(1))
+        d = h2.step(0, pose, wheel)
+        out = getattr(d, key)
+        assert out is not None and out.shape == (4,)
+        if paradigm == "h":
+            assert out.tolist() == [1.0] * 4 and h2.action is None
+        if paradigm == "m":
+            assert out.tolist() in ([0.3, 0.6, 0.3, 0.6], [0.6] * 4, [0.6, 0.3, 0.6, 0.3])
+
+
+def test_saved_tables_load_back_identically(tmp_path):
+    tables = [QTable() for _ in range(4)]
+    rng = np.random.default_rng(2)
+    for t in tables:
+        t.q = rng.normal(size=(3, 3))
+        t.visits = rng.integers(0, 100, (3, 3))
+    path = tmp_path / "q.json"
+    save_tables(path, tables)
+    back = load_tables(path, 4)
+    for a, b in zip(tables, back):
+        assert np.array_equal(a.q, b.q) and np.array_equal(a.visits, b.visits)
+
+
+@pytest.mark.parametrize("corrupt, match", [
+    (lambda d: "{ not json", "cannot read"),
+    (lambda d: {**d, "format": "pickle"}, "not a hk_h2.qtables"),
+    (lambda d: {**d, "tables": d["tables"][:3]}, "expected 4 tables"),
+    (lambda d: {**d, "tables": [{**d["tables"][0], "q": [[1, 2], [3, 4]]}] + d["tables"][1:]}, "3 x 3"),
+    (lambda d: {**d, "tables": [{**d["tables"][0], "visits": [[-1, 0, 0]] * 3}] + d["tables"][1:]}, "negative"),
+    (lambda d: {**d, "tables": [{**d["tables"][0], "visits": [[0.5, 0, 0]] * 3}] + d["tables"][1:]}, "integers"),
+    (lambda d: {**d, "tables": [{**d["tables"][0], "goal": 2}] + d["tables"][1:]}, "out of order"),
+])
+def test_a_corrupt_or_misshapen_table_file_is_refused(tmp_path, corrupt, match):
+    path = tmp_path / "q.json"
+    save_tables(path, [QTable() for _ in range(4)])
+    doc = corrupt(json.loads(path.read_text()))
+    path.write_text(doc if isinstance(doc, str) else json.dumps(doc))
+    with pytest.raises(QTableError, match=match):
+        load_tables(path, 4)
+
+
+def test_non_finite_q_value_is_refused(tmp_path):
+    path = tmp_path / "q.json"
+    save_tables(path, [QTable() for _ in range(4)])
+    path.write_text(path.read_text().replace("1.0", "NaN", 1))
+    with pytest.raises(QTableError, match="non-finite"):
+        load_tables(path, 4)
+
+
+def test_bad_h2_config_is_refused():
+    with pytest.raises(ConfigError, match="paradigm"):
+        build(H2Config, {"paradigm": "x"})
+    with pytest.raises(ConfigError, match="b_actions"):
+        build(H2Config, {"b_actions": [0.0] * 12})
+    with pytest.raises(ConfigError, match="constant_end"):
+        build(H2Config, {"constant_end": 700.0})
+    h2 = GoalController(build(H2Config), 0.1, np.random.default_rng(0))
+    with pytest.raises(ConfigError, match="only be set at start"):
+        h2.set_params({"goals": [0.0, 0.0]})
+    h2.set_params({"exploration": 0.2})
+    assert h2.cfg.exploration == 0.2
