@@ -10,9 +10,9 @@ STAMP := $(VENV)/.installed
 setup: $(STAMP)
 
 # Re-installs only when the pins or a package's metadata change; a half-made venv is removed, not reused.
-$(STAMP): requirements.txt $(foreach p,$(PACKAGES),src/$(p)/setup.py src/$(p)/package.xml)
+$(STAMP): requirements.txt requirements.lock $(foreach p,$(PACKAGES),src/$(p)/setup.py src/$(p)/package.xml)
 	@test -x $(PY) || { rm -rf $(VENV) && $(PYTHON) -m venv $(VENV); }
-	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt -c requirements.lock
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
 		$(foreach p,$(PACKAGES),-e src/$(p))
 	@touch $@

@@ -35,6 +35,8 @@ def parse_args(argv=None):
     ap.add_argument("--composed", action="store_true", help="all nodes in one process on one executor")
     ap.add_argument("--realtime", action="store_true", help="step at wall-clock rate instead of lock-step")
     ap.add_argument("--factor", type=float, default=1.0, help="with --realtime: simulated s per wall-clock s")
+    ap.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display; best with "
+                    "--realtime)")
     ap.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID of the graph (default: first free from 100)")
     ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>)")
     ap.add_argument("--discovery-timeout", type=float, default=30.0, help="seconds to wait for all nodes")
@@ -46,9 +48,8 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     say = (lambda line: None) if args.quiet else (lambda line: print(line, flush=True))
     try:
-        cfg = load_experiment(args.config, seed=args.seed if args.seed is not None else None,
-                              paradigm=args.paradigm) if args.seed is not None else \
-            load_experiment(args.config, paradigm=args.paradigm)
+        overrides = {"seed": args.seed} if args.seed is not None else {}
+        cfg = load_experiment(args.config, paradigm=args.paradigm, **overrides)
         if args.steps is not None and args.steps < 1:
             raise ConfigError("--steps must be positive")
         if args.factor <= 0:
@@ -57,7 +58,7 @@ def main(argv=None) -> int:
         sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
                          stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
-                         steps=args.steps)
+                         steps=args.steps, gui=args.gui)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

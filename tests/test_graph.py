@@ -142,3 +142,12 @@ def test_a_killed_node_stops_the_run_and_is_named(tmp_path):
         assert (tmp_path / "summary.json").exists()
     finally:
         probe.close()
+
+
+def test_realtime_stepping_follows_the_wall_clock(tmp_path):
+    proc = start_graph(tmp_path, "--realtime", "--factor", "10", "--steps", "100")
+    assert proc.wait(timeout=120) == 0, proc.stderr.read()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["stepping"] == "realtime" and summary["steps"] >= 90
+    assert 0.9 <= summary["stepping_s"] <= 5.0          # 10 simulated s at 10x real time take about 1 s
+    assert "late commands held over" in (tmp_path / "logs" / "hk_sim.log").read_text()

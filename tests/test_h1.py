@@ -146,3 +146,13 @@ def test_bad_construction_and_input():
         ctl.step([1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="finite"):
         ctl.step([np.nan, 0.0])
+
+
+def test_diagonal_shortcut_equals_the_general_solution():
+    rng = np.random.default_rng(7)
+    A, C = np.diag(rng.uniform(0.5, 1.5, 4)), np.diag(rng.uniform(0.5, 1.5, 4))
+    h, (x_t, x_d, y_d) = np.zeros(4), rng.uniform(-1, 1, (3, 4))
+    general = time_loop_gradient(A, C, h, x_t, x_d, y_d, diagonal=False)
+    fast = time_loop_gradient(A, C, h, x_t, x_d, y_d, diagonal=True)
+    assert fast[0] == pytest.approx(general[0], rel=1e-12)
+    assert np.allclose(fast[2], general[2], rtol=1e-12, atol=1e-15)

@@ -237,8 +237,8 @@ class LatestJoin:
     """Real-time counterpart of StepJoin: every message on input 0 is emitted at once with the latest values of
     the other inputs (``initial`` until one arrives)."""
 
-    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None, window=0):
-        self.latest = list(initial or [None] * n_inputs)
+    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None):
+        self.latest = list(initial or [None] * n_inputs)   # offsets do not matter: the latest value is used
         self.emit = emit
 
     def push(self, i: int, step: int, values) -> str | None:

@@ -47,15 +47,25 @@ def tanh_derivs(z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return y, g1, -2.0 * y * g1
 
 
-def time_loop_error(A, C, h, x_t, x_d, y_d) -> float:
+def solve(L: np.ndarray, b: np.ndarray, diagonal: bool) -> np.ndarray:
+    """L^-1 b; for the independent channels L is diagonal and a division is exact and 10x cheaper."""
+    if diagonal:
+        d = np.diagonal(L)
+        if not np.all(d):
+            raise np.linalg.LinAlgError("singular L")
+        return b / d
+    return np.linalg.solve(L, b)
+
+
+def time_loop_error(A, C, h, x_t, x_d, y_d, diagonal: bool = False) -> float:
     """E = |L^-1 xi|^2 for the given parameters (used by the finite-difference rule and the tests)."""
     xi = x_t - A @ y_d
     _, g1, _ = tanh_derivs(C @ x_d + h)
-    v = np.linalg.solve(A * g1 @ C, xi)
+    v = solve(A * g1 @ C, xi, diagonal)
     return float(v @ v)
 
 
-def time_loop_gradient(A, C, h, x_t, x_d, y_d):
+def time_loop_gradient(A, C, h, x_t, x_d, y_d, diagonal: bool = False):
     """E and its exact gradients dE/dC and dE/dh.
 
     With u = L^-T v: dE = -2 u^T dL v and dL = A dG C + A G dC, dG = diag(g''(z) (dC x_d + dh)).
@@ -63,12 +73,17 @@ def time_loop_gradient(A, C, h, x_t, x_d, y_d):
     xi = x_t - A @ y_d
     _, g1, g2 = tanh_derivs(C @ x_d + h)
     L = A * g1 @ C
-    v = np.linalg.solve(L, xi)
-    u = np.linalg.solve(L.T, v)
+    v = solve(L, xi, diagonal)
+    u = solve(L.T, v, diagonal)
     atu = A.T @ u
     dz = -2.0 * atu * (C @ v) * g2                 # dE/dz through g'
-    grad_c = -2.0 * np.outer(g1 * atu, v) + np.outer(dz, x_d)
+    grad_c = -2.0 * (g1 * atu)[:, None] * v[None, :] + dz[:, None] * x_d[None, :]
     return float(v @ v), xi, grad_c, dz
+
+
+def clipped(m: np.ndarray, c: float) -> np.ndarray:
+    """Every entry clipped to [-c, c] (np.clip costs twice as much on arrays this small)."""
+    return np.minimum(np.maximum(m, -c), c)
 
 
 class Homeokinetic(Controller):
@@ -124,20 +139,20 @@ class Homeokinetic(Controller):
         d = cfg.s4delay
         x_t, x_d, y_d = self._x[-1], self._x[-1 - d], self._y[-1 - d]
         try:
-            E, xi, grad_c, grad_h = time_loop_gradient(self.A, self.C, self.h, x_t, x_d, y_d)
+            E, xi, grad_c, grad_h = time_loop_gradient(self.A, self.C, self.h, x_t, x_d, y_d, not cfg.coupled)
             if cfg.gradient == "finite_difference":
                 grad_c, grad_h = self._finite_difference(E, x_t, x_d, y_d)
         except np.linalg.LinAlgError:
             self.skipped += 1
             return
         clip = cfg.update_clip
-        dC = np.clip(-cfg.eps * grad_c * self.mask - cfg.damping_c * self.C, -clip, clip)
-        dA = np.clip(cfg.eps * cfg.factor_a * np.outer(xi, y_d) * self.mask, -clip, clip)
+        dC = clipped(-cfg.eps * grad_c * self.mask - cfg.damping_c * self.C, clip)
+        dA = clipped(cfg.eps * cfg.factor_a * (xi[:, None] * y_d[None, :]) * self.mask, clip)
         if cfg.bias_rule == "no":
             dh = np.zeros_like(self.h)
         else:
             rate = cfg.eps * (np.where(self._y[-1] < 0, 10.0, 1.0) if cfg.bias_rule == "nonsymmetric" else 1.0)
-            dh = np.clip(-rate * grad_h, -clip, clip)
+            dh = clipped(-rate * grad_h, clip)
         if not (np.all(np.isfinite(dC)) and np.all(np.isfinite(dA)) and np.all(np.isfinite(dh))):
             self.skipped += 1
             return
@@ -153,13 +168,13 @@ class Homeokinetic(Controller):
         for i, j in zip(*np.nonzero(self.mask)):
             C = self.C.copy()
             C[i, j] += delta
-            grad_c[i, j] = (time_loop_error(self.A, C, self.h, x_t, x_d, y_d) - E) / delta
+            grad_c[i, j] = (time_loop_error(self.A, C, self.h, x_t, x_d, y_d, not self.config.coupled) - E) / delta
         grad_h = np.zeros_like(self.h)
         if self.config.bias_rule != "no":
             for i in range(self.h.size):
                 h = self.h.copy()
                 h[i] += delta
-                grad_h[i] = (time_loop_error(self.A, self.C, h, x_t, x_d, y_d) - E) / delta
+                grad_h[i] = (time_loop_error(self.A, self.C, h, x_t, x_d, y_d, not self.config.coupled) - E) / delta
         return grad_c, grad_h
 
     def state(self) -> dict:

@@ -108,9 +108,10 @@ class Supervisor:
     def __init__(self, cfg: ExperimentConfig, run_dir: Path, graph: Path, composed: bool = False,
                  stepping: str = "lockstep", realtime_factor: float = 1.0, domain_id: int | None = None,
                  discovery_timeout: float = 30.0, progress: Callable[[str], None] | None = None,
-                 steps: int | None = None):
+                 steps: int | None = None, gui: bool = False):
         self.cfg, self.run_dir = cfg, Path(run_dir)
         self.steps = cfg.steps if steps is None else min(steps, cfg.steps)
+        self.gui = gui
         self.namespace, specs = load_graph(graph)
         self.nodes = [n for n in specs if cfg.paradigm in n.paradigms]
         if composed and any(n.executable for n in self.nodes):
@@ -166,7 +167,8 @@ class Supervisor:
         """The complete configuration, plus what this run sets on the nodes, as the nodes' parameters file."""
         doc = self.cfg.to_params()
         doc["/**"]["ros__parameters"]["stepping"] = self.stepping
-        doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor)
+        doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor,
+                                                    gui=self.gui)
         doc["/**/hk_h2"]["ros__parameters"]["q_table_out"] = str((self.run_dir / "q_tables.json").resolve())
         path = self.run_dir / "config.yaml"
         path.write_text(yaml.safe_dump(doc, sort_keys=False))
@@ -252,8 +254,14 @@ class Supervisor:
     def watch(self, executor, t0: float) -> bool:
         last_step = self.steps - 1
         next_report = time.monotonic() + 2.0
+        last_pose_at = None
         while not self.row_complete(last_step):
             executor.spin_once(timeout_sec=0.05)
+            if self.stepping == "realtime" and "pose" in self.rows.get(last_step + 1, self.rows.get(last_step, {})):
+                # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
+                last_pose_at = last_pose_at or time.monotonic()
+                if time.monotonic() - last_pose_at > 1.0:
+                    break
             if time.monotonic() >= next_report:
                 self.check_processes()
                 next_report = time.monotonic() + 2.0
