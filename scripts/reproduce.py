@@ -156,7 +156,7 @@ def figure3(path: Path, results: list[dict], paradigms) -> None:
         if label in PAPER:
             ax.plot(i, PAPER[label], "r_", ms=22, mew=2, label="paper (normal case)" if i == 1 else None)
     ax.set_ylabel("goals visited in 10 min")
-    ax.set_title("Figure 3: h pure homeokinesis, p framework, m manual primitives; * defective motor")
+    ax.set_title("Figure 3 (h homeokinesis, p framework, m manual; * defective motor)", fontsize=10)
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -168,12 +168,13 @@ def figure2(path: Path, args, results: list[dict]) -> None:
     from hk_sim.trace import plot_traces
     panels, cfg = [], None
     for p in args.paradigms:
-        seed = min(r["seed"] for r in results if r["paradigm"] == p)
+        runs = sorted((r for r in results if r["paradigm"] == p), key=lambda r: (r["goals_normal"], r["seed"]))
+        seed = runs[(len(runs) - 1) // 2]["seed"]          # the median run: typical, not the best
         cfg = experiment(args, p, seed)
         trace = read_trace(args.out / "runs" / f"{p}_s{seed}" / "trajectory.csv")
         a, b = Schedule(cfg.h2, cfg.sim.control_dt).windows["normal"]
         n = next(r for r in results if r["paradigm"] == p and r["seed"] == seed)["goals_normal"]
-        panels.append((f"{p}: seed {seed}, normal test, {n} goals", trace[a:b, 2:4]))
+        panels.append((f"{p}: seed {seed} (median run), normal test, {n} goals", trace[a:b, 2:4]))
     plot_traces(path, cfg.sim, panels, cfg.h2.reach_radius, "Figure 2: traces in the normal test")
 
 
@@ -183,7 +184,8 @@ def report(path: Path, args, results: list[dict], wall: float) -> None:
              f"{len(results)} runs ({', '.join(args.paradigms)} x seeds {args.seeds}), "
              f"{'quick schedule' if args.quick else 'the full schedule of the paper'}, "
              f"{'through the ROS 2 graph' if args.graph else 'batch runner'}; "
-             f"this invocation took {wall:.0f} s of wall time.", "",
+             f"this invocation took {wall:.0f} s of wall time (runs already done are not rerun); the runs "
+             f"took {sum(r['wall_s'] for r in results):.0f} s between them.", "",
              "| paradigm | paper (normal) | normal: mean +- sd [min, max] | defective: mean +- sd [min, max] | "
              "defective / normal |", "|---|---|---|---|---|"]
     for p in args.paradigms:

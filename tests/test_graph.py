@@ -151,3 +151,15 @@ def test_realtime_stepping_follows_the_wall_clock(tmp_path):
     assert summary["stepping"] == "realtime" and summary["steps"] >= 90
     assert 0.9 <= summary["stepping_s"] <= 5.0          # 10 simulated s at 10x real time take about 1 s
     assert "late commands held over" in (tmp_path / "logs" / "hk_sim.log").read_text()
+
+
+def test_two_graphs_side_by_side_do_not_see_each_other(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    procs = [start_graph(a, "--steps", "300", "--seed", "5"), start_graph(b, "--steps", "300", "--seed", "5")]
+    for proc in procs:
+        assert proc.wait(timeout=180) == 0, proc.stderr.read()
+    info = [json.loads((d / "graph.json").read_text()) for d in (a, b)]
+    assert info[0]["domain_id"] != info[1]["domain_id"]
+    # Crosstalk would double or mix messages; each run is exactly what one graph alone gives.
+    assert np.array_equal(read_trace(a / "trajectory.csv"), read_trace(b / "trajectory.csv"))
+    assert len(read_trace(a / "trajectory.csv")) == 300

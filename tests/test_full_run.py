@@ -1,0 +1,24 @@
+"""Whole runs of the paper's schedule (33 simulated minutes each) with the batch runner."""
+import pytest
+
+from graph_helpers import ROOT
+from hk_h2.experiment import load_experiment, run_batch
+
+pytestmark = pytest.mark.timeout(600)
+
+
+@pytest.fixture(scope="module")
+def summaries():
+    return {p: run_batch(load_experiment(ROOT / "config" / ("paper.yaml" if p == "p" else f"paper_{p}.yaml"),
+                                         seed=2)) for p in ("p", "h")}
+
+
+def test_the_framework_reaches_goals_in_both_tests(summaries):
+    p = summaries["p"]
+    assert p["complete"] and p["steps"] == 19600
+    assert p["goals_normal"] >= 3 and p["goals_defect"] >= 3
+
+
+def test_pure_homeokinesis_reaches_fewer_goals_than_the_framework(summaries):
+    h = summaries["h"]
+    assert h["complete"] and h["goals_normal"] < summaries["p"]["goals_normal"]
