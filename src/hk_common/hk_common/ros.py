@@ -6,7 +6,6 @@ the entries are in ``layout.dim[0].label`` (comma separated), so tools and forei
 """
 from __future__ import annotations
 
-import array
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -18,8 +17,9 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
+from std_msgs.msg import Float64MultiArray
 
+from . import cdr
 from .config import ConfigError, FieldSpec, specs, updated
 
 # Topic names, relative: they live in the graph's namespace (/hk by default) and can be remapped with -r.
@@ -42,47 +42,42 @@ LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=Histor
                           durability=DurabilityPolicy.VOLATILE)
 
 
-_LAYOUTS: dict[str, MultiArrayLayout] = {}
-
-
-def layout(topic: str) -> MultiArrayLayout:
-    """The (shared, never modified) layout of a topic: one dimension labelled with the entry names."""
-    if topic not in _LAYOUTS:
-        labels = TOPICS[topic]
-        _LAYOUTS[topic] = MultiArrayLayout(dim=[MultiArrayDimension(label=",".join(labels), size=len(labels),
-                                                                    stride=len(labels))])
-    return _LAYOUTS[topic]
-
-
-def pack(topic: str, step: int, values: Sequence[float]) -> Float64MultiArray:
-    data = array.array("d", (float(step), *values))
-    if len(data) != len(TOPICS[topic]):
-        raise ValueError(f"{topic}: {len(data)} entries for layout {TOPICS[topic]}")
-    msg = Float64MultiArray()
-    msg.layout = layout(topic)
-    msg.data = data
-    return msg
+def label(topic: str) -> str:
+    return ",".join(TOPICS[topic])
 
 
 class BadMessage(ValueError):
     """A message that does not fit its topic's layout."""
 
 
-def unpack(topic: str, msg: Float64MultiArray) -> tuple[int, list[float]]:
-    """(step, values) of a message; BadMessage if its length, step or values are wrong."""
-    data = msg.data
+def check(topic: str, data) -> tuple[int, list[float]]:
+    """(step, values) of a message's data; BadMessage if its length, step or values are wrong."""
     n = len(TOPICS[topic])
     if len(data) != n:
-        raise BadMessage(f"{topic}: expected {n} entries ({','.join(TOPICS[topic])}), got {len(data)}")
+        raise BadMessage(f"{topic}: expected {n} entries ({label(topic)}), got {len(data)}")
     if not all(math.isfinite(v) for v in data):
         raise BadMessage(f"{topic}: non-finite entries {list(data)}")
     step = data[0]
     if step < 0 or step != int(step) or step > 2 ** 53:
         raise BadMessage(f"{topic}: step {step} is not a non-negative integer")
-    values = data[1:].tolist()
+    values = list(data[1:])
     if any(abs(v) > 1e12 for v in values):
         raise BadMessage(f"{topic}: implausibly large entries {values}")
     return int(step), values
+
+
+class TopicPublisher:
+    """Publishes (step, values) on one topic of the TOPICS table as CDR bytes (see hk_common.cdr)."""
+
+    def __init__(self, node: Node, topic: str):
+        self.topic, self.label, self.size = topic, label(topic), len(TOPICS[topic])
+        self.pub = node.create_publisher(Float64MultiArray, topic, LOCKSTEP_QOS)
+
+    def send(self, step: int, values) -> None:
+        data = (float(step), *map(float, values))
+        if len(data) != self.size:
+            raise ValueError(f"{self.topic}: {len(data)} entries for layout {self.label}")
+        self.pub.publish(cdr.encode(self.label, data))
 
 
 # -- parameters ---------------------------------------------------------------------------------------------------
@@ -175,19 +170,20 @@ class HkNode(Node):
         if reason:
             self.reject(reason)
 
-    def publisher(self, topic: str):
-        return self.create_publisher(Float64MultiArray, topic, LOCKSTEP_QOS)
+    def publisher(self, topic: str) -> TopicPublisher:
+        return TopicPublisher(self, topic)
 
     def subscribe(self, topic: str, callback: Callable[[int, list[float]], None]):
-        """Subscribe to a topic of the TOPICS table; malformed messages are rejected before ``callback``."""
-        def on_msg(msg):
+        """Subscribe to a topic of the TOPICS table (read as CDR bytes: no message objects are built);
+        malformed messages are rejected before ``callback``."""
+        def on_raw(raw: bytes):
             try:
-                step, values = unpack(topic, msg)
-            except BadMessage as err:
+                step, values = check(topic, cdr.decode(raw))
+            except (BadMessage, cdr.CdrError) as err:
                 self.reject(str(err))
                 return
             callback(step, values)
-        return self.create_subscription(Float64MultiArray, topic, on_msg, LOCKSTEP_QOS)
+        return self.create_subscription(Float64MultiArray, topic, on_raw, LOCKSTEP_QOS, raw=True)
 
 
 class StepJoin:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hk_common.ros import HkNode, make_join, pack, spin_node
+from hk_common.ros import HkNode, make_join, spin_node
 from hk_common.seeding import derive_rng
 
 from .homeokinetic import Homeokinetic, HomeokineticConfig
@@ -27,11 +27,11 @@ class H1Node(HkNode):
 
     def act(self, step: int, inputs) -> None:
         y = self.controller.step(np.asarray(inputs[0]))
-        self.pub_motors.publish(pack("motors_c", step, y))
+        self.pub_motors.send(step, y)
         period = self.extra["state_period"]
         if period > 0 and step % period == 0:
             c = self.controller
-            self.pub_state.publish(pack("h1_state", step, [c.E, *np.diag(c.C), *np.diag(c.A)]))
+            self.pub_state.send(step, [c.E, *np.diag(c.C), *np.diag(c.A)])
 
 
 NODE = H1Node  # what a composed graph (hk_h2.container) instantiates

@@ -6,7 +6,6 @@ it if a run was killed). Chunks are small, so a bag cut short still holds all bu
 """
 from __future__ import annotations
 
-import struct
 import time
 from pathlib import Path
 
@@ -37,23 +36,6 @@ uint32 nanosec
 """
 SCHEMAS = {"std_msgs/msg/Float64MultiArray": FLOAT64_MULTI_ARRAY, "rosgraph_msgs/msg/Clock": CLOCK}
 BAG_FILE = "bag_0.mcap"
-
-
-def float64_array_data(raw: bytes) -> tuple[float, ...]:
-    """The ``data`` of a CDR-serialized std_msgs/Float64MultiArray, read directly (10x faster than rclpy's
-    deserialize_message, which matters to a recorder that sees every message of the graph)."""
-    off = 4                                        # encapsulation header
-    (ndim,) = struct.unpack_from("<I", raw, off)
-    off += 4
-    for _ in range(ndim):                          # MultiArrayDimension: string label, uint32 size, stride
-        (n,) = struct.unpack_from("<I", raw, off)
-        off = (off + 4 + n + 3) & ~3
-        off += 8
-    off += 4                                       # data_offset
-    (count,) = struct.unpack_from("<I", raw, off)
-    off += 4
-    off = 4 + ((off - 4 + 7) & ~7)                 # float64 alignment, relative to the end of the header
-    return struct.unpack_from(f"<{count}d", raw, off)
 
 
 class BagError(ValueError):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hk_common.ros import HkNode, make_join, pack, spin_node
+from hk_common.ros import HkNode, make_join, spin_node
 from hk_common.seeding import derive_rng
 
 from .goal_controller import GoalController, H2Config
@@ -49,14 +49,14 @@ class H2Node(HkNode):
             self.reject(str(err))
             return
         if self.paradigm == "m":
-            self.pub_out.publish(pack("motor_commands", step, decision.motors))
+            self.pub_out.send(step, decision.motors)
         else:
-            self.pub_out.publish(pack("b", step, decision.b))
+            self.pub_out.send(step, decision.b)
         st = self.h2.status()
-        self.pub_status.publish(pack("h2_status", step, [
+        self.pub_status.send(step, [
             st["active_goal"], st["reached_normal"], st["reached_defect"], st["reached_other"], st["state"],
             st["action"], st["reward"], PHASES.index(st["phase"]), st["learning_rate"], st["exploration"],
-            st["distance"]]))
+            st["distance"]])
 
     def close(self) -> None:
         if self.extra["q_table_out"]:

@@ -376,7 +376,8 @@ class Recorder:
         from std_msgs.msg import Float64MultiArray
 
         from hk_common.ros import LOCKSTEP_QOS
-        from .bag import BagWriter, float64_array_data
+        from hk_common.cdr import decode
+        from .bag import BagWriter
         self.node = rclpy.create_node("hk_recorder", namespace=namespace)
         self.paradigm = paradigm
         topics = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in TOPICS}
@@ -389,7 +390,7 @@ class Recorder:
             def callback(raw, topic=name, full=full):
                 self.bag.write(full, raw)
                 if topic in TRACE_TOPICS:
-                    on_message(topic, float64_array_data(raw))
+                    on_message(topic, decode(raw))
             self.subs.append(self.node.create_subscription(Float64MultiArray, full, callback, LOCKSTEP_QOS,
                                                            raw=True))
         self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),

@@ -1,7 +1,7 @@
 """Pre-processing node: x^C_k = x^R_k / b_{k-1} (equation 2; the sensors of step k see the b in force before it)."""
 from __future__ import annotations
 
-from hk_common.ros import pack, spin_node
+from hk_common.ros import spin_node
 
 from .framework import preprocess
 from .stage import PrePostStage, as_array
@@ -14,7 +14,7 @@ class PreNode(PrePostStage):
 
     def process(self, step: int, inputs) -> None:
         x_robot, b = inputs
-        self.pub.publish(pack("sensors_c", step, preprocess(as_array(x_robot), b, self.prepost.sensor_map)))
+        self.pub.send(step, preprocess(as_array(x_robot), b, self.prepost.sensor_map))
 
 
 NODE = PreNode  # what a composed graph (hk_h2.container) instantiates

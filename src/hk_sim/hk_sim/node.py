@@ -11,7 +11,7 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from hk_common.config import specs
-from hk_common.ros import HkNode, pack, spin_node
+from hk_common.ros import HkNode, spin_node
 from hk_common.seeding import derive_seed
 
 from .config import SimConfig
@@ -57,9 +57,8 @@ class SimNode(HkNode):
 
     def publish_observation(self) -> None:
         o = self.obs
-        self.pub_wheels.publish(pack("wheel_velocities", o.step, o.wheel))
-        self.pub_pose.publish(pack("pose", o.step, [o.time, *o.pose, *o.velocity, float(o.contact),
-                                                    float(o.defect)]))
+        self.pub_wheels.send(o.step, o.wheel)
+        self.pub_pose.send(o.step, [o.time, *o.pose, *o.velocity, float(o.contact), float(o.defect)])
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = int(o.time), int(round((o.time % 1.0) * 1e9)) % 1_000_000_000
         self.pub_clock.publish(msg)

@@ -1,0 +1,60 @@
+"""std_msgs/Float64MultiArray in CDR (the bytes ROS 2 sends), written and read without building message objects.
+
+rclpy converts every message between Python objects and C structures, which costs more than everything else a
+node of this graph does in a step. The nodes publish these bytes directly and read incoming ones the same way;
+on the wire they are ordinary Float64MultiArray messages (checked byte for byte against rclpy's serializer).
+"""
+from __future__ import annotations
+
+import struct
+from functools import lru_cache
+
+_HEADER = b"\x00\x01\x00\x00"   # CDR, little endian
+
+
+class CdrError(ValueError):
+    """Bytes that are not a well-formed Float64MultiArray."""
+
+
+@lru_cache(maxsize=None)
+def _prefix(label: str, size: int) -> tuple[bytes, int]:
+    """Everything before the data for a one-dimension layout, and the padding before the first double."""
+    text = label.encode() + b"\x00"
+    body = struct.pack("<II", 1, len(text)) + text
+    body += b"\x00" * (-len(body) % 4)
+    body += struct.pack("<III", size, size, 0)            # size, stride, data_offset
+    body += struct.pack("<I", size)                        # number of doubles
+    return _HEADER + body, -len(body) % 8
+
+
+def encode(label: str, data) -> bytes:
+    """A Float64MultiArray with one dimension labelled ``label`` holding ``data``."""
+    n = len(data)
+    prefix, pad = _prefix(label, n)
+    return prefix + b"\x00" * pad + struct.pack(f"<{n}d", *data)
+
+
+def decode(raw: bytes) -> tuple[float, ...]:
+    """The data of any Float64MultiArray (any layout); CdrError if the bytes are malformed."""
+    try:
+        if raw[:2] != b"\x00\x01":
+            raise CdrError("not little-endian CDR")
+        off = 4
+        (ndim,) = struct.unpack_from("<I", raw, off)
+        off += 4
+        if ndim > 16:
+            raise CdrError(f"{ndim} layout dimensions")
+        for _ in range(ndim):                              # label, size, stride
+            (n,) = struct.unpack_from("<I", raw, off)
+            off = off + 4 + n
+            off += -(off - 4) % 4
+            off += 8
+        off += 4                                           # data_offset
+        (count,) = struct.unpack_from("<I", raw, off)
+        off += 4
+        off += -(off - 4) % 8
+        if off + 8 * count > len(raw):
+            raise CdrError(f"{count} doubles announced, {max(0, len(raw) - off) // 8} present")
+        return struct.unpack_from(f"<{count}d", raw, off)
+    except struct.error as err:
+        raise CdrError(f"truncated message: {err}") from None
