@@ -9,6 +9,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -82,8 +84,8 @@ class Probe:
 
         def cb(msg, topic=topic):
             self.messages.setdefault(topic, []).append(msg)
-            if topic.endswith("/pose"):
-                self.last_step = max(self.last_step, int(msg.data[0]))
+            if topic.endswith("/pose") and len(msg.data) == 10 and np.isfinite(msg.data[0]):
+                self.last_step = max(self.last_step, int(msg.data[0]))   # (ignores what a test injects)
         self.node.create_subscription(Float64MultiArray, topic, cb, LOCKSTEP_QOS)
 
     def spin(self, seconds: float) -> None:

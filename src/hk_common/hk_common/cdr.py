@@ -51,6 +51,8 @@ def decode(raw: bytes) -> tuple[float, ...]:
             off += 8
         off += 4                                           # data_offset
         (count,) = struct.unpack_from("<I", raw, off)
+        if count == 0:
+            return ()                                      # (no alignment padding follows an empty sequence)
         off += 4
         off += -(off - 4) % 8
         if off + 8 * count > len(raw):

@@ -375,11 +375,13 @@ class Recorder:
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
-        from hk_common.ros import LOCKSTEP_QOS
-        from hk_common.cdr import decode
+        from hk_common.cdr import CdrError, decode
+        from hk_common.ros import LOCKSTEP_QOS, BadMessage, check
+
         from .bag import BagWriter
         self.node = rclpy.create_node("hk_recorder", namespace=namespace)
         self.paradigm = paradigm
+        self.malformed = 0
         topics = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in TOPICS}
         topics["/clock"] = "rosgraph_msgs/msg/Clock"
         self.bag = BagWriter(bag_dir, topics)
@@ -388,9 +390,14 @@ class Recorder:
             full = f"{namespace}/{name}"
 
             def callback(raw, topic=name, full=full):
-                self.bag.write(full, raw)
+                self.bag.write(full, raw)          # the bag keeps everything that was on the wire
                 if topic in TRACE_TOPICS:
-                    on_message(topic, decode(raw))
+                    try:
+                        step, values = check(topic, decode(raw))
+                    except (BadMessage, CdrError):
+                        self.malformed += 1
+                        return
+                    on_message(topic, [step, *values])
             self.subs.append(self.node.create_subscription(Float64MultiArray, full, callback, LOCKSTEP_QOS,
                                                            raw=True))
         self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),

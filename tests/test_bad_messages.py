@@ -1,0 +1,54 @@
+"""Malformed messages on every input topic of the live graph: refused, counted, and nothing breaks."""
+import os
+import signal
+
+import numpy as np
+import pytest
+from std_msgs.msg import Float64MultiArray
+
+from graph_helpers import Probe, interrupt, start_graph, wait_for_step, wait_graph_info
+from hk_common.ros import LOCKSTEP_QOS, TOPICS
+from hk_h2.experiment import read_trace
+
+pytestmark = pytest.mark.timeout(240)
+INPUTS = ("wheel_velocities", "pose", "sensors_c", "motors_c", "motor_commands", "b")
+
+
+def malformed(topic: str) -> list[list[float]]:
+    n = len(TOPICS[topic])
+    return [[], [1.0] * (n - 1), [1.0] * (n + 3), [float("nan")] * n, [3.0] + [float("inf")] * (n - 1),
+            [3.0] + [-float("inf")] * (n - 1), [3.0] + [1e300] * (n - 1), [-5.0] + [0.5] * (n - 1),
+            [2.5] + [0.5] * (n - 1), [0.0] + [0.5] * (n - 1)]   # the last one: a step long past
+
+
+def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
+    proc = start_graph(tmp_path, "--steps", "19000")
+    info = wait_graph_info(tmp_path, proc)
+    probe = Probe(info["domain_id"])
+    probe.listen("/hk/pose")
+    try:
+        wait_for_step(tmp_path, proc, probe, 50)
+        pubs = {t: probe.node.create_publisher(Float64MultiArray, f"/hk/{t}", LOCKSTEP_QOS) for t in INPUTS}
+        probe.spin(1.0)                                   # let the publishers match
+        sent = 0
+        for _ in range(5):
+            for topic, pub in pubs.items():
+                for data in malformed(topic):
+                    pub.publish(Float64MultiArray(data=data))
+                    sent += 1
+            probe.spin(0.2)
+        step = probe.last_step
+        wait_for_step(tmp_path, proc, probe, step + 200)  # still stepping afterwards
+        assert proc.poll() is None, "the supervisor stopped"
+        assert all(os.path.exists(f"/proc/{pid}") for pid in info["pids"].values())
+    finally:
+        probe.close()
+        if proc.poll() is None:
+            interrupt(proc)
+    trace = read_trace(tmp_path / "trajectory.csv")
+    assert len(trace) > step and np.all(np.isfinite(trace))
+    assert np.all(np.abs(trace[:, 12:16]) <= 1.0)         # commands stayed in range
+    logs = {p.stem: p.read_text() for p in (tmp_path / "logs").glob("*.log")}
+    for node in ("hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"):
+        assert "rejected" in logs[node], f"{node} did not report the bad messages"
+    assert sent == 5 * sum(len(malformed(t)) for t in INPUTS)
