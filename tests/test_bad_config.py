@@ -1,0 +1,39 @@
+"""A bad configuration stops run_graph.py before anything starts, naming the file and the key."""
+import subprocess
+import sys
+
+import pytest
+
+from graph_helpers import ROOT
+from hk_h2.bag import BagError, read_bag
+
+CASES = [
+    ("/**/hk_sim:\n  ros__parameters:\n    defect_time: 1300\n", "defect_time.*1300.0"),        # int for float
+    ("/**/hk_h1:\n  ros__parameters:\n    epsilon: 0.1\n", "unknown key.*epsilon"),
+    ("/**/hk_h2:\n  ros__parameters:\n    paradigm: q\n", "paradigm"),
+    ("/**/hk_sim:\n  ros__parameters:\n    goals: [1.0, 2.0, 3.0]\n", "goals"),
+    ("/**/hk_sim: [1, 2\n", "malformed YAML"),
+    ("/**/hk_nope:\n  ros__parameters: {}\n", "unknown node"),
+    ("/**:\n  ros__parameters:\n    seed: -4\n", "seed"),
+]
+
+
+@pytest.mark.parametrize("text, match", CASES)
+def test_bad_config_is_refused_before_anything_starts(tmp_path, text, match):
+    import re
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(text)
+    run_dir = tmp_path / "run"
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--config", str(cfg),
+                           "--run-dir", str(run_dir)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert str(cfg) in proc.stderr and re.search(match, proc.stderr), proc.stderr
+    assert not run_dir.exists()                            # nothing was started or written
+
+
+def test_a_corrupt_bag_is_refused(tmp_path):
+    (tmp_path / "bag_0.mcap").write_bytes(b"\x89MCAP0\r\n" + b"\x00garbage" * 10)
+    with pytest.raises(BagError, match="corrupt or truncated"):
+        list(read_bag(tmp_path))
+    with pytest.raises(BagError, match="no bag_0.mcap"):
+        list(read_bag(tmp_path / "missing"))
