@@ -1,6 +1,7 @@
 """Starting the real graph from tests: scripts/run_graph.py as a subprocess, and a probe node in its domain."""
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -41,6 +42,22 @@ def wait_for_step(run_dir: Path, proc, probe, step: int, timeout: float = 60.0) 
         if proc.poll() is not None:
             raise AssertionError(f"supervisor exited early ({proc.returncode}): {proc.stderr.read()}")
     assert probe.last_step >= step, f"graph stuck at step {probe.last_step}"
+
+
+@contextlib.contextmanager
+def running_graph(run_dir: Path, until_step: int, *args: str):
+    """A long lock-step run, with a probe listening to the pose, once the graph has reached ``until_step``."""
+    proc = start_graph(run_dir, "--steps", "19000", *args)
+    info = wait_graph_info(run_dir, proc)
+    probe = Probe(info["domain_id"])
+    probe.listen("/hk/pose")
+    try:
+        wait_for_step(run_dir, proc, probe, until_step)
+        yield proc, info, probe
+    finally:
+        probe.close()
+        if proc.poll() is None:
+            interrupt(proc)
 
 
 def alive(pid: int) -> bool:

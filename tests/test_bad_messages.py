@@ -1,12 +1,11 @@
 """Malformed messages on every input topic of the live graph: refused, counted, and nothing breaks."""
 import os
-import signal
 
 import numpy as np
 import pytest
 from std_msgs.msg import Float64MultiArray
 
-from graph_helpers import Probe, interrupt, start_graph, wait_for_step, wait_graph_info
+from graph_helpers import running_graph, wait_for_step
 from hk_common.ros import LOCKSTEP_QOS, TOPICS
 from hk_h2.experiment import read_trace
 
@@ -22,12 +21,7 @@ def malformed(topic: str) -> list[list[float]]:
 
 
 def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
-    proc = start_graph(tmp_path, "--steps", "19000")
-    info = wait_graph_info(tmp_path, proc)
-    probe = Probe(info["domain_id"])
-    probe.listen("/hk/pose")
-    try:
-        wait_for_step(tmp_path, proc, probe, 50)
+    with running_graph(tmp_path, 50) as (proc, info, probe):
         pubs = {t: probe.node.create_publisher(Float64MultiArray, f"/hk/{t}", LOCKSTEP_QOS) for t in INPUTS}
         probe.spin(1.0)                                   # let the publishers match
         sent = 0
@@ -41,10 +35,6 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
         wait_for_step(tmp_path, proc, probe, step + 200)  # still stepping afterwards
         assert proc.poll() is None, "the supervisor stopped"
         assert all(os.path.exists(f"/proc/{pid}") for pid in info["pids"].values())
-    finally:
-        probe.close()
-        if proc.poll() is None:
-            interrupt(proc)
     trace = read_trace(tmp_path / "trajectory.csv")
     assert len(trace) > step and np.all(np.isfinite(trace))
     assert np.all(np.abs(trace[:, 12:16]) <= 1.0)         # commands stayed in range

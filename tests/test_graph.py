@@ -11,7 +11,8 @@ import pytest
 from hk_common.ros import TOPICS
 from hk_h2.bag import read_bag
 from hk_h2.experiment import Run, load_experiment, read_trace
-from graph_helpers import ROOT, Probe, alive, interrupt, start_graph, wait_for_step, wait_graph_info
+from graph_helpers import (ROOT, Probe, alive, interrupt, running_graph, start_graph, wait_for_step,
+                           wait_graph_info)
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -125,12 +126,7 @@ def test_lockstep_graph_is_bit_identical_to_the_batch_runner(tmp_path, composed)
 
 
 def test_a_killed_node_stops_the_run_and_is_named(tmp_path):
-    proc = start_graph(tmp_path, "--steps", "19000")
-    info = wait_graph_info(tmp_path, proc)
-    probe = Probe(info["domain_id"])
-    probe.listen("/hk/pose")
-    try:
-        wait_for_step(tmp_path, proc, probe, 30)
+    with running_graph(tmp_path, 30) as (proc, info, probe):
         os.kill(info["pids"]["hk_h1"], signal.SIGKILL)
         t0 = time.monotonic()
         assert proc.wait(timeout=15) == 1
@@ -140,8 +136,6 @@ def test_a_killed_node_stops_the_run_and_is_named(tmp_path):
         time.sleep(0.2)
         assert not any(alive(pid) for pid in info["pids"].values())
         assert (tmp_path / "summary.json").exists()
-    finally:
-        probe.close()
 
 
 def test_realtime_stepping_follows_the_wall_clock(tmp_path):
