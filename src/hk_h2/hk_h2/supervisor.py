@@ -282,8 +282,11 @@ class Supervisor:
         return {"nodes": nodes / 2 ** 20, "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
 
     def row_complete(self, k: int) -> bool:
+        """Every message of step k that the trajectory needs has been taken in. (Messages of one step on different
+        topics can arrive in any order: the command may come before the pose it was computed from.)"""
         row = self.rows.get(k)
-        return row is not None and "motor_commands" in row and "h2_status" in row
+        needed = TRACE_TOPICS if self.cfg.paradigm != "m" else tuple(t for t in TRACE_TOPICS if t != "b")
+        return row is not None and all(t in row for t in needed)
 
     def report(self, t0: float) -> None:
         st = self.status or [0] * len(TOPICS["h2_status"])
