@@ -1,0 +1,41 @@
+"""The recording of a lock-step run is lossless and exports to CSV that matches the trajectory."""
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from graph_helpers import ROOT, start_graph
+from hk_h2.experiment import read_trace
+
+pytestmark = pytest.mark.timeout(240)
+
+
+def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
+    steps = 400
+    proc = start_graph(tmp_path, "--steps", str(steps))
+    assert proc.wait(timeout=180) == 0, proc.stderr.read()
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "bag_to_csv.py"), str(tmp_path / "bag")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    rows = {}
+    for name in ("wheel_velocities", "pose", "sensors_c", "motors_c", "motor_commands", "b", "h2_status"):
+        with open(tmp_path / "bag_csv" / f"{name}.csv") as f:
+            rows[name] = [[float(v) for v in r[1:]] for r in list(csv.reader(f))[1:]]
+        step_ids = [int(r[0]) for r in rows[name]]
+        assert sorted(step_ids) == sorted(set(step_ids)), f"{name}: a step recorded twice"
+        assert set(range(steps)) <= set(step_ids), f"{name}: steps missing from the recording"
+    # The simulator publishes one more observation (step 400) that nothing acts on; the run may end before the
+    # recorder takes it in.
+    assert steps <= len(rows["pose"]) <= steps + 1
+    trace = read_trace(tmp_path / "trajectory.csv")
+    pose = np.array(sorted(rows["pose"]))[:steps]
+    assert np.array_equal(pose[:, 2:5], trace[:, 2:5])     # x, y, yaw: exact doubles in both
+    assert "malformed: 0" in out.stdout
+
+
+def test_a_missing_bag_is_an_error(tmp_path):
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "bag_to_csv.py"), str(tmp_path / "nope")],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and "no bag_0.mcap" in out.stderr
