@@ -11,39 +11,24 @@ import csv
 import sys
 from pathlib import Path
 
-from hk_common.cdr import CdrError, decode
 from hk_common.ros import TOPICS
-from hk_h2.bag import BagError, read_bag
+from hk_h2.bag import BagError, read_arrays
 
 
 def export(bag_dir: Path, out: Path) -> dict[str, int]:
-    """Write the CSV files; return the number of rows per topic. Messages that do not fit their topic's layout
-    (foreign or malformed) are counted under 'malformed' and left out."""
+    """Write the CSV files; return the number of rows per topic, and under 'malformed' the messages that did not
+    fit their topic's layout (left out)."""
+    arrays, malformed = read_arrays(bag_dir, TOPICS)
     out.mkdir(parents=True, exist_ok=True)
-    files, writers, counts = {}, {}, {"malformed": 0}
-    try:
-        for topic, log_ns, raw in read_bag(bag_dir):
-            name = topic.rsplit("/", 1)[-1]
-            if name not in TOPICS:
-                continue                    # /clock and anything foreign
-            try:
-                data = decode(raw)
-            except CdrError:
-                counts["malformed"] += 1
-                continue
-            if len(data) != len(TOPICS[name]):
-                counts["malformed"] += 1
-                continue
-            if name not in writers:
-                files[name] = open(out / f"{name}.csv", "w", newline="")
-                writers[name] = csv.writer(files[name])
-                writers[name].writerow(["log_time_ns", *TOPICS[name]])
-                counts[name] = 0
-            writers[name].writerow([log_ns, *(repr(v) for v in data)])
-            counts[name] += 1
-    finally:
-        for f in files.values():
-            f.close()
+    counts = {}
+    for name, rows in arrays.items():
+        with open(out / f"{name}.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["log_time_ns", *TOPICS[name]])
+            for log_ns, data in rows:
+                w.writerow([log_ns, *(repr(v) for v in data)])
+        counts[name] = len(rows)
+    counts["malformed"] = malformed
     return counts
 
 

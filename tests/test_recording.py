@@ -39,3 +39,15 @@ def test_a_missing_bag_is_an_error(tmp_path):
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "bag_to_csv.py"), str(tmp_path / "nope")],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "no bag_0.mcap" in out.stderr
+
+
+def test_plots_are_made_from_the_bag_alone(tmp_path):
+    proc = start_graph(tmp_path / "run", "--steps", "700")
+    assert proc.wait(timeout=180) == 0, proc.stderr.read()
+    bag = tmp_path / "bag_only"
+    (tmp_path / "run" / "bag").rename(bag)                   # nothing else of the run is at hand
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot_bag.py"), str(bag), "--out",
+                          str(tmp_path / "plots")], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    for name in ("trace.png", "timeline.png"):
+        assert (tmp_path / "plots" / name).read_bytes()[:4] == b"\x89PNG"

@@ -103,3 +103,26 @@ def read_bag(directory: Path):
         raise
     except Exception as err:   # the mcap reader raises many types for a corrupt file
         raise BagError(f"{path}: corrupt or truncated MCAP: {type(err).__name__}: {err}") from None
+
+
+def read_arrays(directory: Path, layouts: dict[str, tuple]) -> tuple[dict[str, list], int]:
+    """The Float64MultiArray topics of a bag named in ``layouts`` (short name -> entry labels) as lists of
+    (log_time_ns, data) in recording order, and the number of messages that did not fit their layout (foreign or
+    malformed: left out). BagError if the bag is unreadable."""
+    from hk_common.cdr import CdrError, decode
+    arrays: dict[str, list] = {}
+    malformed = 0
+    for topic, log_ns, raw in read_bag(directory):
+        name = topic.rsplit("/", 1)[-1]
+        if name not in layouts:
+            continue
+        try:
+            data = decode(raw)
+        except CdrError:
+            malformed += 1
+            continue
+        if len(data) != len(layouts[name]):
+            malformed += 1
+            continue
+        arrays.setdefault(name, []).append((log_ns, data))
+    return arrays, malformed

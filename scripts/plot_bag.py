@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Plots of a run from its bag alone: the trace in the arena (figure 2 style) and, over time, the wheel rates x^R,
+the factors b and the active goal.
+
+    python scripts/plot_bag.py RUN_DIR/bag [--config RUN_DIR/config.yaml] [--out DIR]
+
+The arena is drawn from the config (default: config.yaml next to the bag; the paper's arena without one).
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hk_common.config import ConfigError
+from hk_common.ros import TOPICS
+from hk_h2.bag import BagError, read_arrays
+from hk_h2.experiment import load_experiment
+from hk_sim.trace import plot_traces, plt
+
+
+def by_step(rows) -> np.ndarray:
+    """Rows ordered by step, one per step (data only)."""
+    return np.array(sorted({int(d[0]): d for _, d in rows}.values()))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("bag", type=Path)
+    ap.add_argument("--config", type=Path)
+    ap.add_argument("--out", type=Path)
+    args = ap.parse_args(argv)
+    out = args.out or args.bag.parent / "bag_plots"
+    config = args.config or (args.bag.parent / "config.yaml")
+    try:
+        cfg = load_experiment(config if config.exists() else None)
+        arrays, _ = read_arrays(args.bag, TOPICS)
+    except (BagError, ConfigError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    if "pose" not in arrays:
+        print(f"error: {args.bag} holds no pose messages", file=sys.stderr)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    pose = by_step(arrays["pose"])
+    plot_traces(out / "trace.png", cfg.sim, [(f"{args.bag.parent.name}: {len(pose)} steps", pose[:, 2:4])],
+                cfg.h2.reach_radius)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    wheel = by_step(arrays.get("wheel_velocities", []))
+    if len(wheel):
+        axes[0].plot(wheel[:, 0] * cfg.sim.control_dt, wheel[:, 1:], lw=0.6)
+        axes[0].legend(TOPICS["wheel_velocities"][1:], fontsize=7, ncol=4)
+    axes[0].set_ylabel("x^R (rate / 15)")
+    b = by_step(arrays.get("b", []))
+    if len(b):
+        axes[1].plot(b[:, 0] * cfg.sim.control_dt, b[:, 1:], lw=0.6)
+    axes[1].set_ylabel("b")
+    status = by_step(arrays.get("h2_status", []))
+    if len(status):
+        axes[2].step(status[:, 0] * cfg.sim.control_dt, status[:, 1], where="post")
+    axes[2].set_ylabel("active goal")
+    axes[2].set_xlabel("simulated time / s")
+    fig.tight_layout()
+    fig.savefig(out / "timeline.png", dpi=100)
+    plt.close(fig)
+    print(f"wrote {out}/trace.png and timeline.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
