@@ -3,7 +3,6 @@ import json
 import os
 import signal
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -108,7 +107,7 @@ def test_sigint_stops_every_node_and_leaves_a_readable_run(live):
     assert summary["complete"] is False and summary["steps"] > 150
     assert len(read_trace(run_dir / "trajectory.csv")) == summary["steps"]
     topics = {t for t, _, _ in read_bag(run_dir / "bag")}
-    assert f"/hk/pose" in topics and "/clock" in topics
+    assert "/hk/pose" in topics and "/clock" in topics
 
 
 @pytest.mark.parametrize("composed", [False, True], ids=["processes", "composed"])

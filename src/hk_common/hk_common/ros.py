@@ -84,8 +84,6 @@ class TopicPublisher:
 _TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
           float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
           tuple: ParameterType.PARAMETER_DOUBLE_ARRAY, "int_list": ParameterType.PARAMETER_INTEGER_ARRAY}
-_PTYPES = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
-           str: Parameter.Type.STRING, tuple: Parameter.Type.DOUBLE_ARRAY, "int_list": Parameter.Type.INTEGER_ARRAY}
 
 
 def _kind(spec: FieldSpec):
@@ -116,12 +114,11 @@ class HkNode(Node):
                                           "values"), **(extra or {})}
         self._fixed = set(fixed) | {"seed", "stepping"}
         for spec in specs(config_cls):
-            self._declare(spec.name, spec.default, descriptor(spec, read_only=spec.name in self._fixed),
-                          _PTYPES[_kind(spec)])
+            self._declare(spec.name, spec.default, descriptor(spec, read_only=spec.name in self._fixed))
         for key, (default, text) in extra.items():
             kind = type(default)
             self._declare(key, default, ParameterDescriptor(type=_TYPES[kind], description=text,
-                                                            read_only=key in self._fixed), _PTYPES[kind])
+                                                            read_only=key in self._fixed))
         values = {s.name: self._value(s.name) for s in specs(config_cls)}
         try:
             self.config = updated(config_cls(), values, f"node {name}")
@@ -134,7 +131,7 @@ class HkNode(Node):
         self._last_warning = 0.0
         self.add_on_set_parameters_callback(self._on_set)
 
-    def _declare(self, name, default, desc, ptype):
+    def _declare(self, name, default, desc):
         # (An empty list default is declared untyped by rclpy; an override from the parameters file types it.)
         self.declare_parameter(name, list(default) if isinstance(default, tuple) else default, desc)
 
