@@ -253,7 +253,7 @@ class Supervisor:
 
     def watch(self, executor, t0: float) -> bool:
         last_step = self.steps - 1
-        next_report = time.monotonic() + 2.0
+        next_report = next_check = time.monotonic() + 2.0
         last_pose_at = None
         while not self.row_complete(last_step):
             executor.spin_once(timeout_sec=0.05)
@@ -262,9 +262,12 @@ class Supervisor:
                 last_pose_at = last_pose_at or time.monotonic()
                 if time.monotonic() - last_pose_at > 1.0:
                     break
-            if time.monotonic() >= next_report:
+            now = time.monotonic()
+            if now >= next_check:            # a dead node is noticed within half a second
                 self.check_processes()
-                next_report = time.monotonic() + 2.0
+                next_check = now + 0.5
+            if now >= next_report:
+                next_report = now + 2.0
                 self.report(t0)
         self.ended = time.perf_counter()
         self.rss_mb = self.graph_rss_mb()
