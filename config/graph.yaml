@@ -5,9 +5,9 @@ namespace: /hk
 nodes:
   - {name: hk_sim, module: hk_sim.node}
   - {name: hk_h2, module: hk_h2.node}
-  - {name: hk_pre, module: hk_prepost.pre_node, paradigms: [p, h]}
-  - {name: hk_h1, module: hk_h1.node, paradigms: [p, h]}
-  - {name: hk_post, module: hk_prepost.post_node, paradigms: [p, h]}
+  - {name: hk_pre, module: hk_prepost.pre_node, paradigms: [p, h, s]}
+  - {name: hk_h1, module: hk_h1.node, paradigms: [p, h, s]}
+  - {name: hk_post, module: hk_prepost.post_node, paradigms: [p, h, s]}
 # Other keys of a node entry:
 #   executable: /path/to/program      instead of module (not with --composed)
 #   remap: {from: to, ...}            passed as --ros-args -r from:=to

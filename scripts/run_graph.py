@@ -17,6 +17,7 @@ from pathlib import Path
 
 from hk_common.config import ConfigError
 from hk_h2.experiment import load_experiment
+from hk_h2.goal_controller import PARADIGMS
 from hk_h2.supervisor import GraphError, Supervisor
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,8 +29,8 @@ def parse_args(argv=None):
                     help="experiment parameters file (ROS 2 --params-file format); default config/paper.yaml")
     ap.add_argument("--graph", type=Path, default=ROOT / "config" / "graph.yaml",
                     help="graph description: which node runs from which module; default config/graph.yaml")
-    ap.add_argument("--paradigm", choices=("p", "h", "m"), help="override the config's paradigm: p framework, "
-                    "h pure homeokinesis, m manual motor primitives")
+    ap.add_argument("--paradigm", choices=PARADIGMS, help="override the config's paradigm: p framework, "
+                    "h pure homeokinesis, m manual motor primitives, s steering rule over b")
     ap.add_argument("--seed", type=int, help="override the config's seed")
     ap.add_argument("--steps", type=int, help="stop after this many control steps (default: the whole schedule)")
     ap.add_argument("--composed", action="store_true", help="all nodes in one process on one executor")

@@ -1,5 +1,6 @@
 """Malformed messages on every input topic of the live graph: refused, counted, and nothing breaks."""
 import os
+import time
 
 import numpy as np
 import pytest
@@ -23,7 +24,11 @@ def malformed(topic: str) -> list[list[float]]:
 def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
     with running_graph(tmp_path, 50) as (proc, info, probe):
         pubs = {t: probe.node.create_publisher(Float64MultiArray, f"/hk/{t}", LOCKSTEP_QOS) for t in INPUTS}
-        probe.spin(1.0)                                   # let the publishers match
+        # Wait until each publisher reaches its node and the recorder: on a cold machine discovery takes seconds.
+        deadline = time.monotonic() + 20.0
+        while min(pub.get_subscription_count() for pub in pubs.values()) < 2 and time.monotonic() < deadline:
+            probe.spin(0.1)
+        assert min(pub.get_subscription_count() for pub in pubs.values()) >= 2, "publishers never matched"
         sent = 0
         for _ in range(5):
             for topic, pub in pubs.items():

@@ -105,7 +105,9 @@ def descriptor(spec: FieldSpec, read_only: bool = False) -> ParameterDescriptor:
 class HkNode(Node):
     """A node over one core configuration: its parameters are declared from the config's fields (descriptions,
     ranges), a run-time change is validated by the core's own rules and refused with the reason, or handed to
-    ``on_config``. ``extra`` declares node-only parameters: name -> (default, description)."""
+    ``on_config``. ``extra`` declares node-only parameters: name -> (default, description). ``config_cls`` may
+    also be a function of the node-only values that returns the class (a node whose core is chosen by a
+    parameter)."""
 
     def __init__(self, name: str, config_cls, extra: dict | None = None, fixed: Sequence[str] = (), **kwargs):
         super().__init__(name, **kwargs)
@@ -113,18 +115,23 @@ class HkNode(Node):
                  "stepping": ("lockstep", "lockstep: one message per input and step, in order; realtime: latest "
                                           "values"), **(extra or {})}
         self._fixed = set(fixed) | {"seed", "stepping"}
-        for spec in specs(config_cls):
-            self._declare(spec.name, spec.default, descriptor(spec, read_only=spec.name in self._fixed))
         for key, (default, text) in extra.items():
             kind = type(default)
             self._declare(key, default, ParameterDescriptor(type=_TYPES[kind], description=text,
                                                             read_only=key in self._fixed))
+        self.extra = {key: self._value(key) for key in extra}
+        if not isinstance(config_cls, type):
+            try:
+                config_cls = config_cls(self.extra)
+            except ConfigError as err:
+                raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
+        for spec in specs(config_cls):
+            self._declare(spec.name, spec.default, descriptor(spec, read_only=spec.name in self._fixed))
         values = {s.name: self._value(s.name) for s in specs(config_cls)}
         try:
             self.config = updated(config_cls(), values, f"node {name}")
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
-        self.extra = {key: self._value(key) for key in extra}
         if self.extra["stepping"] not in STEPPING:
             raise SystemExit(f"{self.get_fully_qualified_name()}: 'stepping' must be one of {', '.join(STEPPING)}")
         self.rejected = 0

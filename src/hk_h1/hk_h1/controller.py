@@ -17,6 +17,7 @@ class Controller(ABC):
     """Base of all controllers. Subclasses set ``Config`` (a dataclass of hk_common.config params)."""
 
     Config: type
+    FIXED: tuple[str, ...] = ()     # parameters that can only be set at construction
 
     def __init__(self, sensors: int, motors: int, rng: np.random.Generator, config=None):
         if not (isinstance(sensors, int) and isinstance(motors, int)) or sensors < 1 or motors < 1:
@@ -47,6 +48,9 @@ class Controller(ABC):
 
     def set_params(self, changes: Mapping) -> None:
         """Change parameters by name; on any bad value raise ConfigError and keep every old value."""
+        fixed = set(self.FIXED) & set(changes)
+        if fixed:
+            raise ConfigError(f"{type(self).__name__}: {', '.join(sorted(fixed))} can only be set at construction")
         self.config = updated(self.config, changes, type(self).__name__)
 
     def check_input(self, x) -> np.ndarray:

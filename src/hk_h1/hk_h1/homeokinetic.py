@@ -90,6 +90,7 @@ class Homeokinetic(Controller):
     """Homeokinetic controller; n = m sensors and motors."""
 
     Config = HomeokineticConfig
+    FIXED = ("coupled", "s4delay", "s4avg", "init_scale")
 
     def __init__(self, sensors: int, motors: int, rng: np.random.Generator, config: HomeokineticConfig | None = None):
         super().__init__(sensors, motors, rng, config)
@@ -107,12 +108,6 @@ class Homeokinetic(Controller):
         depth = max(cfg.s4delay, cfg.s4avg) + 1
         self._x = deque([np.zeros(n)] * depth, maxlen=depth)
         self._y = deque([np.zeros(n)] * depth, maxlen=depth)
-
-    def set_params(self, changes) -> None:
-        fixed = {"coupled", "s4delay", "s4avg", "init_scale"} & set(changes)
-        if fixed:
-            raise ConfigError(f"Homeokinetic: {', '.join(sorted(fixed))} can only be set at construction")
-        super().set_params(changes)
 
     # -- acting ------------------------------------------------------------------------------------------------
     def _act(self, x) -> np.ndarray:

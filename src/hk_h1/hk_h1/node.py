@@ -1,4 +1,9 @@
-"""ROS 2 node of H1: x^C (sensors_c) -> y^C (motors_c), with the controller's state on h1_state."""
+"""ROS 2 node of H1: x^C (sensors_c) -> y^C (motors_c), with the controller's state on h1_state.
+
+The `controller` parameter (fixed at start) picks the core from hk_h1.controllers: the paper's homeokinetic
+controller by default, or sox or dep; the node declares that controller's parameters. h1_state carries the
+controller's error E and the diagonals of its controller matrix C and its model matrix A (DEP: its model M).
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -6,17 +11,17 @@ import numpy as np
 from hk_common.ros import HkNode, make_join, spin_node
 from hk_common.seeding import derive_rng
 
-from .homeokinetic import Homeokinetic, HomeokineticConfig
-
-CONSTRUCTION_KEYS = ("coupled", "s4delay", "s4avg", "init_scale")
+from .controllers import CONTROLLERS, controller_class
 
 
 class H1Node(HkNode):
     def __init__(self, **kwargs):
-        super().__init__("hk_h1", HomeokineticConfig, extra={
-            "state_period": (10, "publish h1_state every this many steps (0: never)")}, fixed=CONSTRUCTION_KEYS,
-            **kwargs)
-        self.controller = Homeokinetic(4, 4, derive_rng(self.extra["seed"], "h1"), self.config)
+        super().__init__("hk_h1", lambda extra: controller_class(extra["controller"]).Config, extra={
+            "state_period": (10, "publish h1_state every this many steps (0: never)"),
+            "controller": ("homeokinetic", f"the controller this node runs: {', '.join(CONTROLLERS)}")},
+            fixed=("controller", *{k for cls in CONTROLLERS.values() for k in cls.FIXED}), **kwargs)
+        cls = CONTROLLERS[self.extra["controller"]]
+        self.controller = cls(4, 4, derive_rng(self.extra["seed"], "h1"), self.config)
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
         self.join = make_join(self.extra["stepping"], 1, self.act)
@@ -30,8 +35,8 @@ class H1Node(HkNode):
         self.pub_motors.send(step, y)
         period = self.extra["state_period"]
         if period > 0 and step % period == 0:
-            c = self.controller
-            self.pub_state.send(step, [c.E, *np.diag(c.C), *np.diag(c.A)])
+            state = self.controller.state()
+            self.pub_state.send(step, [state["E"], *np.diag(state["C"]), *np.diag(state["A"])])
 
 
 NODE = H1Node  # what a composed graph (hk_h2.container) instantiates

@@ -4,7 +4,8 @@ The configuration is a ROS 2 parameters file, the same one the node graph is sta
 
     /**:                     {ros__parameters: {seed: 1}}          # every node
     /**/hk_sim:              {ros__parameters: {defect_time: 1300.0, ...}}   # SimConfig
-    /**/hk_h1:               {ros__parameters: {eps: 0.1, ...}}    # HomeokineticConfig
+    /**/hk_h1:               {ros__parameters: {eps: 0.1, ...}}    # HomeokineticConfig, or with
+                                                                    # controller: sox | dep that one's config
     /**/hk_pre, /**/hk_post: {ros__parameters: {...}}              # PrePostConfig
     /**/hk_h2:               {ros__parameters: {paradigm: p, ...}} # H2Config
 
@@ -26,7 +27,8 @@ import yaml
 
 from hk_common.config import ConfigError, as_dict, build
 from hk_common.seeding import derive_rng, derive_seed
-from hk_h1.homeokinetic import Homeokinetic, HomeokineticConfig
+from hk_h1.controllers import CONTROLLERS, controller_class
+from hk_h1.homeokinetic import HomeokineticConfig
 from hk_prepost.config import PrePostConfig
 from hk_prepost.framework import Framework
 from hk_sim.config import SimConfig
@@ -36,23 +38,25 @@ from .goal_controller import Decision, GoalController, H2Config
 from .schedule import Schedule
 from .qlearning import load_tables, save_tables, write_atomic
 
-# Section (node name) -> the core configuration it holds.
+# Section (node name) -> the core configuration it holds (hk_h1: of the default controller, or of the one
+# its 'controller' key names).
 SECTIONS = {"hk_sim": SimConfig, "hk_pre": PrePostConfig, "hk_h1": HomeokineticConfig,
             "hk_post": PrePostConfig, "hk_h2": H2Config}
 # Parameters the nodes have beyond their core configuration; the batch runner reads the ones it needs.
 _COMMON = {"seed", "stepping", "use_sim_time"}
 NODE_KEYS = {"hk_sim": _COMMON | {"realtime_factor", "gui", "max_steps"}, "hk_pre": _COMMON, "hk_post": _COMMON,
-             "hk_h1": _COMMON | {"state_period"}, "hk_h2": _COMMON | {"control_dt", "q_table_in", "q_table_out"}}
+             "hk_h1": _COMMON | {"state_period", "controller"}, "hk_h2": _COMMON | {"control_dt", "q_table_in", "q_table_out"}}
 
 
 @dataclasses.dataclass(frozen=True)
 class ExperimentConfig:
     seed: int
     sim: SimConfig
-    h1: HomeokineticConfig
+    h1: HomeokineticConfig        # or SoxConfig, DepConfig: the config of h1_controller
     prepost: PrePostConfig
     h2: H2Config
     q_table_in: str = ""
+    h1_controller: str = "homeokinetic"
 
     @property
     def paradigm(self) -> str:
@@ -76,7 +80,7 @@ class ExperimentConfig:
         return {"/**": section({"seed": self.seed}),
                 "/**/hk_sim": section(as_dict(self.sim)),
                 "/**/hk_pre": section(as_dict(self.prepost)),
-                "/**/hk_h1": section(as_dict(self.h1)),
+                "/**/hk_h1": section({"controller": self.h1_controller, **as_dict(self.h1)}),
                 "/**/hk_post": section(as_dict(self.prepost)),
                 "/**/hk_h2": section({**as_dict(self.h2), "control_dt": self.sim.control_dt,
                                       "q_table_in": self.q_table_in})}
@@ -139,6 +143,11 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
         values = sections[name]
         node_only = {k: values.pop(k) for k in list(values) if k in NODE_KEYS[name]}
         extras[name] = node_only
+        if name == "hk_h1":
+            try:
+                cls = controller_class(node_only.get("controller", "homeokinetic")).Config
+            except ConfigError as err:
+                raise ConfigError(f"{where}: node hk_h1: {err}") from None
         configs[name] = build(cls, values, f"{where}: node {name}", strict=True)
     if configs["hk_pre"] != configs["hk_post"]:
         raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration")
@@ -158,7 +167,8 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
     q_in = extras["hk_h2"].get("q_table_in", "")
     if not isinstance(q_in, str):
         raise ConfigError(f"{where}: hk_h2 'q_table_in' must be a file name")
-    return ExperimentConfig(seed, configs["hk_sim"], configs["hk_h1"], configs["hk_pre"], h2, q_in)
+    return ExperimentConfig(seed, configs["hk_sim"], configs["hk_h1"], configs["hk_pre"], h2, q_in,
+                            extras["hk_h1"].get("controller", "homeokinetic"))
 
 
 # -- the batch runner --------------------------------------------------------------------------------------------
@@ -178,7 +188,7 @@ class Run:
         self.h2 = GoalController(cfg.h2, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"), tables)
         self.framework = None
         if cfg.paradigm != "m":
-            h1 = Homeokinetic(4, 4, derive_rng(cfg.seed, "h1"), cfg.h1)
+            h1 = CONTROLLERS[cfg.h1_controller](4, 4, derive_rng(cfg.seed, "h1"), cfg.h1)
             self.framework = Framework(h1, cfg.prepost.make())
         self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
 

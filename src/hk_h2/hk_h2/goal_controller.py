@@ -7,6 +7,8 @@ last action, the active goal's table picks the next one. What an action does dep
     p  the action is a vector b for the pre-/post-processing of H1 (the paper's framework)
     m  the action is a fixed motor primitive sent to the wheels directly (no H1)
     h  no action: b stays 1 (pure homeokinesis); the goal task still counts
+    s  no learning: a steering rule sets b from the angle to the active goal, slowing the wheels on the goal's
+       side (down to steering_min_b at steering_full_angle and beyond), to show that any method can drive b
 """
 from __future__ import annotations
 
@@ -23,13 +25,14 @@ from .schedule import SCHEDULE_KEYS, Schedule, check_schedule
 
 PAPER_B_ACTIONS = (0.5, 1.0, 0.5, 1.0,   1.0, 1.0, 1.0, 1.0,   1.0, 0.5, 1.0, 0.5)
 PAPER_MOTOR_ACTIONS = (0.3, 0.6, 0.3, 0.6,   0.6, 0.6, 0.6, 0.6,   0.6, 0.3, 0.6, 0.3)
-PARADIGMS = ("p", "m", "h")
+PARADIGMS = ("p", "m", "h", "s")
+LEFT_WHEELS, RIGHT_WHEELS = [0, 2], [1, 3]
 
 
 @dataclass(frozen=True)
 class H2Config:
-    paradigm: str = param("p", "p: Q-learning over b; m: Q-learning over motor primitives; h: no H2 (b = 1)",
-                          choices=PARADIGMS)
+    paradigm: str = param("p", "p: Q-learning over b; m: Q-learning over motor primitives; h: no H2 (b = 1); "
+                          "s: a steering rule sets b from the goal angle", choices=PARADIGMS)
     goals: tuple[float, ...] = param(PAPER_GOALS, "goal positions x0, y0, x1, y1, ... in m", multiple_of=2)
     reach_radius: float = param(1.8, "a goal is reached within this planar distance in m", lo=0.0, lo_open=True)
     training_goal_period: float = param(50.0, "during training the goal also advances after this many s",
@@ -47,6 +50,10 @@ class H2Config:
                                          "right), wheels FL, FR, RL, RR", length=12, lo=0.0, lo_open=True)
     motor_actions: tuple[float, ...] = param(PAPER_MOTOR_ACTIONS, "paradigm m: wheel commands of each action",
                                              length=12, lo=-1.0, hi=1.0)
+    steering_min_b: float = param(0.5, "paradigm s: b of the wheels on the goal's side at full steering",
+                                  lo=0.0, hi=1.0, lo_open=True)
+    steering_full_angle: float = param(45.0, "paradigm s: goal angle in degrees from which steering is full",
+                                       lo=0.0, hi=180.0, lo_open=True)
     learning: bool = param(True, "learn; false tests the loaded (or prior) tables greedily throughout")
     # The schedule of the run (reference 1.5), in s of simulated time.
     h1_only_end: float = param(60.0, "end of the H1-only phase in s", lo=0.0)
@@ -95,6 +102,7 @@ class GoalController:
         self.rate, self.explore = 0.0, 0.0
         self.last_step = -1
         self.distance = float("nan")
+        self.b_rule = np.ones(4)
 
     def set_params(self, changes) -> None:
         """Run-time changes of rates and thresholds; the goals, actions, paradigm and schedule are fixed."""
@@ -117,6 +125,8 @@ class GoalController:
         if cfg.paradigm == "m":
             motors = np.zeros(4) if self.action is None else self.motor_actions[self.action]
             return Decision(None, motors.copy(), tick)
+        if cfg.paradigm == "s":
+            return Decision(self.b_rule.copy(), None, tick)
         b = np.ones(4) if self.action is None else self.b_actions[self.action]
         return Decision(b.copy(), None, tick)
 
@@ -133,7 +143,7 @@ class GoalController:
 
     def _tick(self, step: int, pose, wheel0: float) -> None:
         cfg = self.cfg
-        if cfg.learning:
+        if cfg.learning and cfg.paradigm != "s":
             self.rate, self.explore = self.schedule.rates(step, cfg.learning_rate, cfg.exploration,
                                                           cfg.decay_exploration)
         else:
@@ -143,13 +153,17 @@ class GoalController:
         states = np.array([angle_state(a, cfg.state_threshold) for a in self.alpha])
         rewards = [angle_reward(a, o, cfg.reward_on_target, cfg.reward_drift)
                    for a, o in zip(self.alpha, self.old_alpha)]
+        active = self.task.active
+        self.state, self.reward = int(states[active]), rewards[active]
+        self.old_alpha = self.alpha.copy()
+        if cfg.paradigm == "s":
+            self.b_rule = steering_b(self.alpha[active], cfg.steering_min_b, cfg.steering_full_angle)
+            return
         if self.old_state is not None:
             for table, s_old, s, r in zip(self.tables, self.old_state, states, rewards):
                 table.update(s_old, self.action, r, s, self.rate, cfg.discount)
-        active = self.task.active
-        self.state, self.reward = int(states[active]), rewards[active]
         self.action = self.tables[active].select(self.state, self.explore, self.rng)
-        self.old_state, self.old_alpha = states, self.alpha.copy()
+        self.old_state = states
 
     def status(self) -> dict:
         return {"step": self.last_step, "active_goal": self.task.active, "reached_normal": self.reached["normal"],
@@ -157,3 +171,10 @@ class GoalController:
                 "state": self.state, "action": -1 if self.action is None else self.action, "reward": self.reward,
                 "phase": self.schedule.phase(max(self.last_step, 0)), "learning_rate": self.rate,
                 "exploration": self.explore, "distance": self.distance}
+
+
+def steering_b(alpha: float, min_b: float, full_angle: float) -> np.ndarray:
+    """b of the steering rule: the wheels on the goal's side (alpha < 0: left) slowed in proportion to |alpha|."""
+    b = np.ones(4)
+    b[LEFT_WHEELS if alpha < 0 else RIGHT_WHEELS] = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
+    return b

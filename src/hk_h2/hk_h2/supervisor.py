@@ -26,6 +26,7 @@ from hk_common.config import ConfigError
 from hk_common.ros import TOPICS, make_executor
 
 from .experiment import TRACE_COLUMNS, ExperimentConfig, window_stats, write_run_dir
+from .goal_controller import PARADIGMS
 
 STOP_GRACE_S = 4.0
 TRACE_TOPICS = ("pose", "wheel_velocities", "motor_commands", "b", "h2_status")   # what the trajectory needs
@@ -42,7 +43,7 @@ class NodeSpec:
     executable: str | None = None
     remap: dict = field(default_factory=dict)
     params: dict = field(default_factory=dict)
-    paradigms: tuple = ("p", "m", "h")
+    paradigms: tuple = PARADIGMS
 
 
 def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
@@ -65,7 +66,7 @@ def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
         for key in ("remap", "params"):
             if not isinstance(entry.get(key, {}), dict):
                 raise ConfigError(f"{path}: node {entry['name']}: '{key}' must be a mapping")
-        spec = NodeSpec(**{**entry, "paradigms": tuple(entry.get("paradigms", ("p", "m", "h")))})
+        spec = NodeSpec(**{**entry, "paradigms": tuple(entry.get("paradigms", PARADIGMS))})
         nodes.append(spec)
     names = [n.name for n in nodes]
     if len(set(names)) != len(names):
@@ -153,7 +154,7 @@ class Supervisor:
             self.started = time.perf_counter()
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
                           f"{', '.join(self.procs)} ({'composed' if self.composed else 'one process each'})")
-            complete = self.watch(executor, t0)
+            complete = self.watch(executor, recorder, t0)
         finally:
             self.stop_processes()
             if recorder is not None:
@@ -251,7 +252,7 @@ class Supervisor:
         if not future.result().success:
             raise GraphError(f"hk_sim refused to start: {future.result().message}")
 
-    def watch(self, executor, t0: float) -> bool:
+    def watch(self, executor, recorder, t0: float) -> bool:
         last_step = self.steps - 1
         next_report = next_check = time.monotonic() + 2.0
         last_pose_at = None
@@ -269,6 +270,10 @@ class Supervisor:
             if now >= next_report:
                 next_report = now + 2.0
                 self.report(t0)
+        # Topics arrive in any order: let the recording catch up on the last step's other messages too.
+        deadline = time.monotonic() + 2.0
+        while self.stepping == "lockstep" and recorder.behind(last_step) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
         self.ended = time.perf_counter()
         self.rss_mb = self.graph_rss_mb()
         return True
@@ -388,6 +393,7 @@ class Recorder:
         self.node = rclpy.create_node("hk_recorder", namespace=namespace)
         self.paradigm = paradigm
         self.malformed = 0
+        self.last_step: dict[str, int] = {}
         topics = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in TOPICS}
         topics["/clock"] = "rosgraph_msgs/msg/Clock"
         self.bag = BagWriter(bag_dir, topics)
@@ -397,22 +403,31 @@ class Recorder:
 
             def callback(raw, topic=name, full=full):
                 self.bag.write(full, raw)          # the bag keeps everything that was on the wire
+                try:
+                    step, values = check(topic, decode(raw))
+                except (BadMessage, CdrError):
+                    self.malformed += 1
+                    return
+                self.last_step[topic] = max(step, self.last_step.get(topic, -1))
                 if topic in TRACE_TOPICS:
-                    try:
-                        step, values = check(topic, decode(raw))
-                    except (BadMessage, CdrError):
-                        self.malformed += 1
-                        return
                     on_message(topic, [step, *values])
             self.subs.append(self.node.create_subscription(Float64MultiArray, full, callback, LOCKSTEP_QOS,
                                                            raw=True))
         self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
                                                        10, raw=True))
 
+    def expected(self) -> set[str]:
+        """The topics the graph publishes in this paradigm."""
+        return set(TOPICS) - ({"sensors_c", "motors_c", "h1_state", "b"} if self.paradigm == "m" else set())
+
     def unmatched(self) -> list[str]:
         """Topics the graph publishes in this paradigm whose publishers this recorder has not matched yet."""
-        expected = set(TOPICS) - ({"sensors_c", "motors_c", "h1_state", "b"} if self.paradigm == "m" else set())
+        expected = self.expected()
         return sorted(t for t, sub in zip(TOPICS, self.subs) if t in expected and sub.get_publisher_count() == 0)
+
+    def behind(self, step: int) -> list[str]:
+        """The per-step topics (h1_state is periodic) whose message of ``step`` has not been recorded yet."""
+        return sorted(t for t in self.expected() - {"h1_state"} if self.last_step.get(t, -1) < step)
 
     def matched(self) -> bool:
         return not self.unmatched()

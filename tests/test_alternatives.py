@@ -1,0 +1,108 @@
+"""The shipped alternatives to the paper's controllers: Sox and DEP for H1, a steering rule for H2."""
+import numpy as np
+import pytest
+
+from graph_helpers import ROOT, start_graph
+from hk_common.config import ConfigError
+from hk_h1.controllers import CONTROLLERS
+from hk_h1.dep import Dep
+from hk_h1.sox import Sox
+from hk_h2.experiment import Run, load_experiment, read_trace
+from hk_h2.goal_controller import GoalController, H2Config, steering_b
+
+
+def closed_loop(controller, steps: int, seed: int = 0) -> np.ndarray:
+    """|y| over a run on an ideal actuator (the sensor reads back the last command, plus noise)."""
+    rng = np.random.default_rng(seed)
+    y, out = np.zeros(4), []
+    for _ in range(steps):
+        y = controller.step(y + 0.02 * rng.standard_normal(4))
+        out.append(np.abs(y).mean())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("cls", [Sox, Dep])
+def test_alternative_h1_finds_motion_from_noise_alone(cls):
+    amplitude = closed_loop(cls(4, 4, np.random.default_rng(1)), 1500)
+    assert amplitude[:5].max() < 0.1          # it starts near rest ...
+    assert amplitude[-300:].mean() > 0.25     # ... and drives itself into sustained motion
+
+
+@pytest.mark.parametrize("cls", [Sox, Dep])
+def test_alternative_h1_is_deterministic_and_keeps_its_outputs_bounded(cls):
+    a = closed_loop(cls(4, 4, np.random.default_rng(5)), 400)
+    b = closed_loop(cls(4, 4, np.random.default_rng(5)), 400)
+    assert np.array_equal(a, b) and np.all(a <= 1.0)
+
+
+@pytest.mark.parametrize("cls, fixed, tunable", [(Sox, "buffersize", "eps_c"), (Dep, "time_dist", "kappa")])
+def test_alternative_h1_parameters_are_validated_by_name(cls, fixed, tunable):
+    c = cls(4, 4, np.random.default_rng(0))
+    before = c.params()
+    with pytest.raises(ConfigError, match="construction"):
+        c.set_params({fixed: 3})
+    with pytest.raises(ConfigError):
+        c.set_params({tunable: -1.0})
+    assert c.params() == before
+    c.set_params({tunable: 0.5})
+    assert c.params()[tunable] == 0.5
+
+
+def test_sox_model_learns_a_channel_that_is_wired_the_wrong_way_round():
+    c = Sox(4, 4, np.random.default_rng(0))
+    rng = np.random.default_rng(1)
+    plant = np.diag([0.8, -0.6, 0.8, 0.8])            # channel 1 reads its command with the wrong sign
+    x = np.zeros(4)
+    for _ in range(1500):
+        x = plant @ c.step(x) + 0.02 * rng.standard_normal(4)
+    others = np.diag(c.A)[[0, 2, 3]]
+    assert c.A[1, 1] < others.min() - 0.1            # its model gain falls, the others' stay near 1
+    assert np.all(np.isfinite(c.C)) and c.skipped == 0
+
+
+def test_steering_rule_slows_the_wheels_on_the_goals_side():
+    assert np.allclose(steering_b(0.0, 0.5, 45.0), [1, 1, 1, 1])
+    assert np.allclose(steering_b(-22.5, 0.5, 45.0), [0.75, 1, 0.75, 1])      # goal left: left wheels slower
+    assert np.allclose(steering_b(90.0, 0.5, 45.0), [1, 0.5, 1, 0.5])         # beyond full angle: min_b
+    assert np.allclose(steering_b(180.0, 0.2, 30.0), [1, 0.2, 1, 0.2])
+
+
+def test_steering_paradigm_sets_b_from_the_angle_and_learns_nothing():
+    cfg = H2Config(paradigm="s")
+    h2 = GoalController(cfg, 0.1, np.random.default_rng(0))
+    before = [t.q.copy() for t in h2.tables]
+    pose = np.array([0.0, 0.0, 0.0])         # at the origin facing +x
+    bs = [h2.step(k, pose, np.array([0.5, 0.5, 0.5, 0.5])).b for k in range(700)]
+    assert all(np.array_equal(b, np.ones(4)) for b in bs[:600])        # the H1-only minute: b = 1
+    # After 50 s of training the goal advanced to goal 1 at (10, 10): 45 degrees to the left.
+    assert h2.task.active == 1 and np.allclose(bs[-1], [0.5, 1, 0.5, 1])
+    assert all(np.array_equal(t.q, q) for t, q in zip(h2.tables, before))
+    assert h2.status()["learning_rate"] == 0.0
+
+
+def test_the_config_names_the_h1_controller_and_is_validated(tmp_path):
+    assert load_experiment(ROOT / "config" / "sox.yaml").h1_controller == "sox"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("/**/hk_h1: {ros__parameters: {controller: pid}}\n")
+    with pytest.raises(ConfigError, match="hk_h1.*controller.*pid"):
+        load_experiment(bad)
+    bad.write_text("/**/hk_h1: {ros__parameters: {controller: sox, eps: 0.1}}\n")   # a homeokinetic key
+    with pytest.raises(ConfigError, match="eps"):
+        load_experiment(bad)
+    cfg = load_experiment(ROOT / "config" / "dep.yaml")
+    assert cfg.to_params()["/**/hk_h1"]["ros__parameters"]["controller"] == "dep"
+    assert set(CONTROLLERS) == {"homeokinetic", "sox", "dep"}
+
+
+@pytest.mark.timeout(240)
+@pytest.mark.parametrize("config", ["sox.yaml", "dep.yaml", "steering.yaml"])
+def test_each_alternative_runs_in_the_graph_exactly_as_in_the_batch_runner(tmp_path, config):
+    steps = 700                                  # past the H1-only minute, so H2 acts
+    proc = start_graph(tmp_path, "--config", str(ROOT / "config" / config), "--steps", str(steps))
+    assert proc.wait(timeout=200) == 0, proc.stderr.read()
+    graph = read_trace(tmp_path / "trajectory.csv")
+    run = Run(load_experiment(ROOT / "config" / config))
+    batch = np.array([run.step() for _ in range(steps)])
+    run.close()
+    assert np.array_equal(graph, batch)
+    assert np.ptp(graph[:, 2]) + np.ptp(graph[:, 3]) > 0.5     # the robot moved
