@@ -18,6 +18,7 @@ from pathlib import Path
 from hk_common.config import ConfigError
 from hk_h2.experiment import load_experiment
 from hk_h2.goal_controller import PARADIGMS
+from hk_h2.run_video import make_video
 from hk_h2.supervisor import GraphError, Supervisor
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,6 +39,8 @@ def parse_args(argv=None):
     ap.add_argument("--factor", type=float, default=1.0, help="with --realtime: simulated s per wall-clock s")
     ap.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display; best with "
                     "--realtime)")
+    ap.add_argument("--video", type=Path, metavar="FILE", help="after the run, render it to this video file "
+                    "(.mp4; headless, pybullet's software renderer; see scripts/render_video.py)")
     ap.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID of the graph (default: first free from 100)")
     ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>)")
     ap.add_argument("--discovery-timeout", type=float, default=30.0, help="seconds to wait for all nodes")
@@ -77,6 +80,9 @@ def main(argv=None) -> int:
     say(f"done in {summary['wall_s']:.1f} s: goals in the normal test {summary['goals_normal']}, "
         f"in the defective test {summary['goals_defect']}")
     say(f"results: {run_dir} (summary.json, trajectory.csv, trace.png, bag/)")
+    if args.video:
+        frames = make_video(run_dir, args.video)
+        say(f"video: {args.video} ({frames} frames)")
     return 0
 
 

@@ -106,3 +106,22 @@ def test_each_alternative_runs_in_the_graph_exactly_as_in_the_batch_runner(tmp_p
     run.close()
     assert np.array_equal(graph, batch)
     assert np.ptp(graph[:, 2]) + np.ptp(graph[:, 3]) > 0.5     # the robot moved
+
+
+def test_a_run_renders_to_a_video_with_one_frame_per_half_second(tmp_path):
+    import imageio_ffmpeg
+
+    from hk_h2.experiment import write_run_dir
+    from hk_h2.run_video import make_video
+    cfg = load_experiment(ROOT / "config" / "paper.yaml")
+    run = Run(cfg)
+    trace = np.array([run.step() for _ in range(100)])
+    run.close()
+    write_run_dir(tmp_path, cfg, trace, {"goals_normal": 0}, None)
+    out = tmp_path / "run.mp4"
+    assert make_video(tmp_path, out, speed=10.0) == 20          # 10 s simulated at 10x, 20 frames per s
+    reader = imageio_ffmpeg.read_frames(str(out))
+    meta = next(reader)
+    frames = list(reader)
+    assert meta["size"] == (480, 480) and len(frames) == 20
+    assert not list(tmp_path.glob(".*.tmp.mp4"))                # nothing half-written left behind

@@ -51,3 +51,36 @@ def test_plots_are_made_from_the_bag_alone(tmp_path):
     assert out.returncode == 0, out.stderr
     for name in ("trace.png", "timeline.png"):
         assert (tmp_path / "plots" / name).read_bytes()[:4] == b"\x89PNG"
+
+
+def test_a_parameter_changed_during_a_realtime_run_takes_effect_at_once_and_is_recorded(tmp_path):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    from graph_helpers import Probe, wait_for_step, wait_graph_info
+    from hk_common.ros import TOPICS
+    from hk_h2.bag import read_arrays
+
+    proc = start_graph(tmp_path, "--realtime", "--factor", "20", "--steps", "1400")
+    info = wait_graph_info(tmp_path, proc)
+    probe = Probe(info["domain_id"])
+    probe.listen("/hk/pose")
+    try:
+        wait_for_step(tmp_path, proc, probe, 800)       # learning at the constant rate: exploration 0.9
+        changes = {"hk_h2": ("exploration", 0.2), "hk_h1": ("eps", 0.0)}
+        for node, (name, value) in changes.items():
+            req = SetParameters.Request(parameters=[Parameter(name=name, value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
+            assert probe.call(SetParameters, f"/hk/{node}/set_parameters", req).results[0].successful
+        changed_at = probe.last_step
+    finally:
+        probe.close()
+    assert proc.wait(timeout=120) == 0, proc.stderr.read()
+    arrays, _ = read_arrays(tmp_path / "bag", {t: TOPICS[t] for t in ("h2_status", "h1_state")})
+    col = TOPICS["h2_status"].index("exploration")
+    status = [d for _, d in arrays["h2_status"]]
+    before = {d[col] for d in status if 650 <= d[0] < changed_at - 5}
+    after = {d[col] for d in status if d[0] > changed_at + 10}
+    assert before == {0.9} and after == {0.2}              # the new exploration rules from then on
+    state = np.array([d for _, d in arrays["h1_state"] if d[0] > changed_at + 10])
+    assert len(state) > 10 and np.ptp(state[:, 2:10], axis=0).max() == 0.0    # eps 0: C and A frozen

@@ -1,0 +1,20 @@
+"""A run directory (config.yaml + trajectory.csv) rendered to a video with hk_sim.video."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from hk_sim.video import render_video
+
+from .experiment import TRACE_COLUMNS, load_experiment, read_trace
+
+
+def make_video(run_dir: Path, out: Path, speed: float = 10.0, start: float = 0.0, end: float | None = None) -> int:
+    cfg = load_experiment(run_dir / "config.yaml")
+    trace = read_trace(run_dir / "trajectory.csv")
+    col = {name: i for i, name in enumerate(TRACE_COLUMNS)}
+    t = trace[:, col["time"]]
+    part = trace[(t >= start) & (t <= (end if end is not None else t.max() if len(t) else 0))]
+    return render_video(out, cfg.sim, part[:, [col["x"], col["y"], col["yaw"]]], part[:, col["active_goal"]],
+                        cfg.h2.reach_radius, speed=speed,
+                        title=f"{cfg.paradigm}, seed {cfg.seed}" + (f", H1 {cfg.h1_controller}"
+                                                                   if cfg.h1_controller != "homeokinetic" else ""))
