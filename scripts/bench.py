@@ -63,11 +63,12 @@ def simulator(args) -> dict:
             sim.step(c)
 
     def bare():
-        # The same world and the same wheel servo (it is part of the physics), without the core's checks,
+        # The same world, wheel servo and contact friction (they are part of the physics), without the core's checks,
         # defect, noise and observation.
         sim.reset(0)
         for c in cmds:
-            servo(sim.client, sim.robot, [v * cfg.wheel_speed for v in c], cfg.motor_gain, cfg.max_torque, cfg.substeps)
+            servo(sim.client, sim.robot, [v * cfg.wheel_speed for v in c], cfg.motor_gain, cfg.max_torque, cfg.substeps,
+                  sim.friction)
 
     t_core, t_bare = [], []
     for _ in range(args.repeats):       # interleaved, so drifts of the machine hit both alike

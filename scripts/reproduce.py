@@ -178,6 +178,22 @@ def figure2(path: Path, args, results: list[dict]) -> None:
     plot_traces(path, cfg.sim, panels, cfg.h2.reach_radius, "Figure 2: traces in the normal test")
 
 
+def targets(results: list[dict], paradigms) -> list[tuple[str, str, bool]]:
+    """(target, measured figure, met) for each target of the paper whose paradigm was run."""
+    out = []
+    mean = {p: (goals(results, p, "normal").mean(), goals(results, p, "defect").mean()) for p in paradigms}
+    for p, text, test in (("h", "h about 2.5", lambda n: 2.5 / 1.5 <= n <= 2.5 * 1.5),
+                          ("p", "p at least 27", lambda n: n >= 27), ("m", "m about 34", lambda n: 34 / 1.5 <= n <= 51)):
+        if p in mean:
+            out.append((f"normal test: {text}", f"{mean[p][0]:.1f}", test(mean[p][0])))
+    for p, text, test in (("m", "m* at most a third of m", lambda r: r <= 1 / 3),
+                          ("p", "p* at least 80 % of p", lambda r: r >= 0.8)):
+        if p in mean:
+            n, d = mean[p]
+            out.append((f"defective test: {text}", f"{d:.1f} / {n:.1f}", n > 0 and test(d / n)))
+    return out
+
+
 def report(path: Path, args, results: list[dict], wall: float) -> None:
     from scipy.stats import mannwhitneyu
     lines = ["# Reproduction of figure 3", "",
@@ -202,9 +218,10 @@ def report(path: Path, args, results: list[dict], wall: float) -> None:
             if len(x) > 1 and len(y) > 1 and np.ptp(np.concatenate([x, y])) > 0:
                 u, pval = mannwhitneyu(x, y, alternative="two-sided")
                 lines.append(f"- {case}: {a} vs {b}: U = {u:.1f}, p = {pval:.3g}")
-    lines += ["", "Targets of the reproduction: normal test h about 2.5, p at least 27, m about 34; defective test "
-              "m at most a third of its normal figure, p at least 80 % of its normal figure.", "",
-              "![figure 3](figure3.png)", "", "![figure 2](figure2.png)", ""]
+    lines += ["", "Targets of the reproduction (\"about\": within a factor of 1.5 of the paper's mean):", "",
+              "| target | measured | met |", "|---|---|---|"]
+    lines += [f"| {name} | {value} | {'yes' if ok else 'no'} |" for name, value, ok in targets(results, args.paradigms)]
+    lines += ["", "![figure 3](figure3.png)", "", "![figure 2](figure2.png)", ""]
     write_atomic(path, "\n".join(lines))
 
 

@@ -43,6 +43,39 @@ def test_slower_side_is_the_side_it_turns_to(cmd, sign):
         assert math.hypot(*obs.velocity[:2]) > 0.5   # and it still moves on
 
 
+def test_contacts_slip_like_ode_viscously_and_without_stiction():
+    """A sideways push far below mu N moves the robot at v = F k_eff (ODE's force-dependent slip), where Coulomb
+    friction with stiction would hold it still."""
+    with make() as sim:
+        sim.reset(0)
+        drive(sim, [0, 0, 0, 0], 10)
+        y0 = p.getBasePositionAndOrientation(sim.robot, physicsClientId=sim.client)[0][1]
+        push = 6.0                                   # N sideways; 4 mu N is about 280 N
+        for _ in range(200):
+            p.applyExternalForce(sim.robot, -1, (0, push, 0), (0, 0, 0), p.LINK_FRAME, physicsClientId=sim.client)
+            sim.friction.apply([0.0] * 4)
+            p.stepSimulation(physicsClientId=sim.client)
+        y1 = p.getBasePositionAndOrientation(sim.robot, physicsClientId=sim.client)[0][1]
+        # Four wheels, each yielding 1 / (k + dt / m) N per m/s with k = 0.01 m/s per N: about 0.02 m/s.
+        expected = push / (4 / (0.01 + 0.01 / 3.0)) * 2.0
+        assert 0.5 * expected < y1 - y0 < 2.0 * expected
+
+
+def test_a_robot_driving_into_a_wall_at_an_angle_yields_and_slides_along_it():
+    with make(start_x=14.0, start_yaw=math.radians(40)) as sim:
+        sim.reset(0)
+        obs = drive(sim, [0.6, 0.6, 0.6, 0.6], 20)
+        assert obs.contact
+        obs = drive(sim, [0.6, 0.6, 0.6, 0.6], 55)
+        assert obs.contact and obs.pose[0] < sim.cfg.arena_size / 2
+        # It turns until its front wheel meets the wall beside its nose (about 16 degrees off the wall's normal),
+        # then keeps sliding along the wall under the push instead of sticking.
+        assert math.radians(40) - obs.pose[2] > math.radians(15)
+        slide = obs.pose[1]
+        obs = drive(sim, [0.6, 0.6, 0.6, 0.6], 50)
+        assert obs.pose[1] - slide > 0.05
+
+
 def test_wall_stops_the_robot_without_tunnelling_or_flipping():
     with make(start_x=10.0) as sim:
         sim.reset(0)
@@ -130,7 +163,7 @@ def test_commands_are_clipped_and_bad_ones_rejected():
     ({"goals": [30.0, 0.0]}, "goal 0.*outside the arena"),
     ({"obstacles_on": "yes"}, "obstacles_on"),
     ({"noise_strength": float("inf")}, "noise_strength.*finite"),
-    ({"wheel_lateral_friction": 4.0}, "wheel_lateral_friction"),
+    ({"surface_slip": 0.0}, "surface_slip"),
 ])
 def test_bad_config_names_the_key(changes, match):
     with pytest.raises(ConfigError, match=match):

@@ -6,7 +6,6 @@ import pybullet as p
 from .config import SimConfig
 
 GOAL_MARKER_RADIUS = 0.5
-WALL_FRICTION = 0.2
 
 
 def _boxes(cfg: SimConfig) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
@@ -30,14 +29,11 @@ def build_arena(client: int, cfg: SimConfig) -> int:
     """
     ground_shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
     ground = p.createMultiBody(0, ground_shape, physicsClientId=client)
-    p.changeDynamics(ground, -1, lateralFriction=1.0, physicsClientId=client)
     for centre, half in _boxes(cfg):
         shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
         visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.55, 0.6, 1),
                                      physicsClientId=client)
-        box = p.createMultiBody(0, shape, visual, basePosition=centre, physicsClientId=client)
-        # Smooth walls: a robot pressed against one can still turn away or slide along it.
-        p.changeDynamics(box, -1, lateralFriction=WALL_FRICTION, physicsClientId=client)
+        p.createMultiBody(0, shape, visual, basePosition=centre, physicsClientId=client)
     marker = p.createVisualShape(p.GEOM_SPHERE, radius=GOAL_MARKER_RADIUS, rgbaColor=(0.1, 0.7, 0.2, 0.8),
                                  physicsClientId=client)
     for gx, gy in cfg.goal_points:

@@ -31,10 +31,14 @@ class SimConfig:
     max_torque: float = param(1.5, "wheel motor torque limit in N m", lo=0.0, hi=1000.0, lo_open=True)
     motor_gain: float = param(1.5, "wheel servo stiffness: torque = gain * (target - rate) in N m s/rad, "
                               "clipped at max_torque", lo=0.0, hi=5.0, lo_open=True)
-    wheel_friction: float = param(3.0, "wheel-ground friction along the rolling direction (LpzRobots rubber: roughness 3)", lo=0.0, hi=10.0,
-                                  lo_open=True)
-    wheel_lateral_friction: float = param(0.2, "wheel-ground friction along the wheel axis (sideways skid); "
-                                          "at most wheel_friction", lo=0.0, hi=10.0, lo_open=True)
+    # Contact friction as LpzRobots sets it (reference section 2): mu = roughness_1 * roughness_2 and
+    # slip = slip_1 + slip_2 for each pair; the wheels are rubber, chassis, ground and walls the default substance.
+    wheel_roughness: float = param(3.0, "roughness of the wheels (LpzRobots rubber: 3)", lo=0.0, hi=100.0)
+    wheel_slip: float = param(0.0, "force-dependent slip of the wheels in m/s per N (rubber: 0)", lo=0.0, hi=10.0)
+    surface_roughness: float = param(0.8, "roughness of chassis, ground and walls (LpzRobots default: 0.8)",
+                                     lo=0.0, hi=100.0)
+    surface_slip: float = param(0.01, "force-dependent slip of chassis, ground and walls in m/s per N "
+                                "(LpzRobots default: 0.01)", lo=0.0, hi=10.0, lo_open=True)
     noise_strength: float = param(0.05, "coloured wheel-sensor noise strength sigma (0 = exact)", lo=0.0, hi=10.0)
     noise_tau: float = param(0.1, "noise colour: n += sqrt(tau) sigma U(-1,1) - tau n", lo=0.0, hi=1.0,
                              lo_open=True)
@@ -57,8 +61,6 @@ class SimConfig:
         return [tuple(o[i:i + 4]) for i in range(0, len(o), 4)]
 
     def validate(self) -> None:
-        if self.wheel_lateral_friction > self.wheel_friction:
-            raise ConfigError("'wheel_lateral_friction' must not exceed 'wheel_friction'")
         half = self.arena_size / 2
         for name, (x, y) in [("start", (self.start_x, self.start_y))] + [
                 (f"goal {i}", g) for i, g in enumerate(self.goal_points)]:

@@ -23,15 +23,11 @@ WHEEL_OFFSETS = ((WHEEL_X, WHEEL_Y, WHEEL_Z), (WHEEL_X, -WHEEL_Y, WHEEL_Z),
                  (-WHEEL_X, WHEEL_Y, WHEEL_Z), (-WHEEL_X, -WHEEL_Y, WHEEL_Z))
 
 
-BODY_FRICTION = 0.5       # the chassis is plastic (LpzRobots' default substance), not rubber
-
-
-def build_robot(client: int, x: float, y: float, yaw: float, friction: float, lateral_friction: float) -> int:
+def build_robot(client: int, x: float, y: float, yaw: float) -> int:
     """Create the robot in ``client`` and return its body id; joints 0..3 are the wheels in WHEEL_NAMES order.
 
-    Each wheel spins about the body's y axis; a positive rate rolls the robot forward. Friction along the wheel
-    axis is lower than along the rolling direction: Bullet's stiff contacts would otherwise lock this skid-steered
-    robot, which turns in ODE, the authors' engine, thanks to its soft contacts.
+    Each wheel spins about the body's y axis; a positive rate rolls the robot forward. Its contact friction is
+    hk_sim.contact's, not Bullet's.
     """
     # pybullet capsules lie along z: turn the collision frame so the axis runs along x.
     body_shape = p.createCollisionShape(p.GEOM_CAPSULE, radius=BODY_RADIUS, height=BODY_LENGTH,
@@ -52,11 +48,6 @@ def build_robot(client: int, x: float, y: float, yaw: float, friction: float, la
         linkOrientations=[(0, 0, 0, 1)] * n, linkInertialFramePositions=[(0, 0, 0)] * n,
         linkInertialFrameOrientations=[(0, 0, 0, 1)] * n, linkParentIndices=[0] * n,
         linkJointTypes=[p.JOINT_REVOLUTE] * n, linkJointAxis=[(0, 1, 0)] * n, physicsClientId=client)
-    p.changeDynamics(robot, -1, lateralFriction=BODY_FRICTION, physicsClientId=client)
-    for link in range(n):
-        # The wheel link frame spins about its y axis, so y stays the axle direction.
-        p.changeDynamics(robot, link, lateralFriction=friction, rollingFriction=0.0, spinningFriction=0.0,
-                         anisotropicFriction=(1.0, lateral_friction / friction, 1.0), physicsClientId=client)
     # Damping is a property of the whole body (pybullet ignores the call when it is given for a link).
     p.changeDynamics(robot, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
     return robot

@@ -14,6 +14,7 @@ import pybullet as p
 
 from .arena import build_arena
 from .config import SimConfig
+from .contact import SlipFriction, Surface
 from .noise import ColouredNoise
 from .robot import WHEEL_NAMES, build_robot
 
@@ -50,9 +51,11 @@ def check_commands(commands) -> list[float]:
     return [min(1.0, max(-1.0, v)) for v in values]
 
 
-def servo(client: int, robot: int, target_rates: list[float], gain: float, max_torque: float, substeps: int) -> None:
+def servo(client: int, robot: int, target_rates: list[float], gain: float, max_torque: float, substeps: int,
+          friction: SlipFriction) -> None:
     """Step the physics ``substeps`` times under the wheel servo: before every physics step each wheel gets the
-    torque gain * (target - rate), clipped at +-max_torque, as a motor driver running at the physics rate would.
+    torque gain * (target - rate), clipped at +-max_torque, as a motor driver running at the physics rate would,
+    and every contact its friction force.
 
     Bullet's own velocity motor is an infinitely stiff constraint instead; with it a wheel mounted the wrong way
     round cancels its neighbour on the same side exactly, and the defect would leave the path unchanged.
@@ -62,6 +65,7 @@ def servo(client: int, robot: int, target_rates: list[float], gain: float, max_t
         states = p.getJointStates(robot, joints, physicsClientId=client)
         torques = [min(max_torque, max(-max_torque, gain * (t - s[1]))) for t, s in zip(target_rates, states)]
         p.setJointMotorControlArray(robot, joints, p.TORQUE_CONTROL, forces=torques, physicsClientId=client)
+        friction.apply(torques)
         p.stepSimulation(physicsClientId=client)
 
 
@@ -87,8 +91,10 @@ class Simulator:
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0, physicsClientId=c)
         self.ground = build_arena(c, cfg)
-        self.robot = build_robot(c, cfg.start_x, cfg.start_y, cfg.start_yaw, cfg.wheel_friction,
-                                 cfg.wheel_lateral_friction)
+        self.robot = build_robot(c, cfg.start_x, cfg.start_y, cfg.start_yaw)
+        self.friction = SlipFriction(c, self.robot, WHEELS, wheel=Surface(
+            cfg.wheel_roughness * cfg.surface_roughness, cfg.wheel_slip + cfg.surface_slip), body=Surface(
+            cfg.surface_roughness ** 2, 2 * cfg.surface_slip), dt=cfg.physics_dt)
         # pybullet gives new joints a stiff default velocity motor; switch it off, `servo` replaces it.
         p.setJointMotorControlArray(self.robot, self._joints, p.VELOCITY_CONTROL, forces=self._zeros,
                                     physicsClientId=c)
@@ -102,7 +108,8 @@ class Simulator:
         defect = self._defect_active()
         speed = self.cfg.wheel_speed
         targets = [c * speed * s for c, s in zip(cmd, self._defect_sign)] if defect else [c * speed for c in cmd]
-        servo(self.client, self.robot, targets, self.cfg.motor_gain, self.cfg.max_torque, self.cfg.substeps)
+        servo(self.client, self.robot, targets, self.cfg.motor_gain, self.cfg.max_torque, self.cfg.substeps,
+              self.friction)
         self.step_count += 1
         return self._observe(defect)
 
