@@ -4,6 +4,7 @@ import time
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64MultiArray
 
 from graph_helpers import running_graph, wait_for_step
@@ -40,6 +41,22 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
         wait_for_step(tmp_path, proc, probe, step + 200)  # still stepping afterwards
         assert proc.poll() is None, "the supervisor stopped"
         assert all(os.path.exists(f"/proc/{pid}") for pid in info["pids"].values())
+        # Every node counts what it refused, and names the topics where a foreign publisher (ours) appeared.
+        reports = {}
+        probe.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: reports.update(
+            {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}), 10)
+        deadline = time.monotonic() + 10.0
+        while len(reports) < 5 and time.monotonic() < deadline:
+            probe.spin(0.2)
+        probe.spin(1.5)                                   # a report from after the last message
+    assert set(reports) == {f"/hk/{n}" for n in ("hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2")}
+    inputs = {"hk_sim": {"motor_commands"}, "hk_pre": {"wheel_velocities", "b"}, "hk_h1": {"sensors_c"},
+              "hk_post": {"motors_c", "b"}, "hk_h2": {"pose", "wheel_velocities"}}
+    for node, topics in inputs.items():
+        r = reports[f"/hk/{node}"]
+        per_topic = sum(len(malformed(t)) for t in topics)
+        assert int(r["rejected_messages"]) >= 5 * (per_topic - len(topics)), (node, r)   # ([0.0, ...] may fit)
+        assert set(r["foreign_topics"].split(",")) == topics, (node, r)
     trace = read_trace(tmp_path / "trajectory.csv")
     assert len(trace) > step and np.all(np.isfinite(trace))
     assert np.all(np.abs(trace[:, 12:16]) <= 1.0)         # commands stayed in range

@@ -11,13 +11,15 @@ import time
 from collections.abc import Callable, Sequence
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, Header
 
 from . import cdr
 from .config import ConfigError, FieldSpec, specs, updated
@@ -105,7 +107,8 @@ def descriptor(spec: FieldSpec, read_only: bool = False) -> ParameterDescriptor:
 class HkNode(Node):
     """A node over one core configuration: its parameters are declared from the config's fields (descriptions,
     ranges), a run-time change is validated by the core's own rules and refused with the reason, or handed to
-    ``on_config``. ``extra`` declares node-only parameters: name -> (default, description). ``config_cls`` may
+    ``on_config``. ``extra`` declares node-only parameters: name -> (default, description[, check]), where
+    check(value) returns what is wrong with a run-time change, or None. ``config_cls`` may
     also be a function of the node-only values that returns the class (a node whose core is chosen by a
     parameter)."""
 
@@ -115,7 +118,8 @@ class HkNode(Node):
                  "stepping": ("lockstep", "lockstep: one message per input and step, in order; realtime: latest "
                                           "values"), **(extra or {})}
         self._fixed = set(fixed) | {"seed", "stepping"}
-        for key, (default, text) in extra.items():
+        self._checks = {key: spec[2] for key, spec in extra.items() if len(spec) > 2}
+        for key, (default, text, *_) in extra.items():
             kind = type(default)
             self._declare(key, default, ParameterDescriptor(type=_TYPES[kind], description=text,
                                                             read_only=key in self._fixed))
@@ -135,8 +139,14 @@ class HkNode(Node):
         if self.extra["stepping"] not in STEPPING:
             raise SystemExit(f"{self.get_fully_qualified_name()}: 'stepping' must be one of {', '.join(STEPPING)}")
         self.rejected = 0
+        self.last_rejection = ""
         self._last_warning = 0.0
+        self._inputs: list[tuple[str, object]] = []
+        self.foreign = {}                      # input topic -> most publishers seen on it beyond the one expected
         self.add_on_set_parameters_callback(self._on_set)
+        self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        # Wall-clock period: under simulated time a 1 s timer would fire 40 times a second.
+        self.create_timer(1.0, self._check_inputs, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _declare(self, name, default, desc):
         # (An empty list default is declared untyped by rclpy; an override from the parameters file types it.)
@@ -150,6 +160,10 @@ class HkNode(Node):
         changes = {p.name: (tuple(p.value) if isinstance(p.value, (list, tuple)) or hasattr(p.value, "tolist")
                             else p.value) for p in params}
         core = {k: v for k, v in changes.items() if k not in self.extra}
+        for key, v in changes.items():
+            problem = self._checks[key](v) if key in self._checks else None
+            if problem:
+                return SetParametersResult(successful=False, reason=f"'{key}' {problem}, got {v!r}")
         try:
             new = updated(self.config, core, self.get_name()) if core else self.config
             self.on_config(new, core)
@@ -162,9 +176,30 @@ class HkNode(Node):
     def on_config(self, new_config, changes: dict) -> None:
         """Apply a validated change to the core; raise ConfigError to refuse it."""
 
+    def _check_inputs(self) -> None:
+        """Once a second: every input topic must have one publisher (a second one is foreign: in lock-step its
+        messages would compete with the graph's for the same steps), then the node's diagnostics."""
+        for topic, sub in self._inputs:
+            extra = sub.get_publisher_count() - 1
+            if extra > self.foreign.get(topic, 0):
+                self.foreign[topic] = extra
+                self.get_logger().warning(
+                    f"foreign publisher on {sub.topic_name}: {extra + 1} publishers, the graph has one; its messages "
+                    f"are refused only where their steps do not fit, so find and stop it")
+        level = DiagnosticStatus.WARN if self.rejected or self.foreign else DiagnosticStatus.OK
+        values = {"rejected_messages": self.rejected, "last_rejection": self.last_rejection,
+                  "foreign_publishers": sum(self.foreign.values()),
+                  "foreign_topics": ",".join(sorted(self.foreign))}
+        status = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), hardware_id="hk",
+                                  message="inputs refused or foreign publishers seen" if level else "ok",
+                                  values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        self._diagnostics.publish(DiagnosticArray(header=Header(stamp=self.get_clock().now().to_msg()),
+                                                  status=[status]))
+
     def reject(self, what: str) -> None:
         """Count a bad input and warn, at most once a second."""
         self.rejected += 1
+        self.last_rejection = what
         now = time.monotonic()
         if now - self._last_warning > 1.0:
             self._last_warning = now
@@ -187,7 +222,9 @@ class HkNode(Node):
                 self.reject(str(err))
                 return
             callback(step, values)
-        return self.create_subscription(Float64MultiArray, topic, on_raw, LOCKSTEP_QOS, raw=True)
+        sub = self.create_subscription(Float64MultiArray, topic, on_raw, LOCKSTEP_QOS, raw=True)
+        self._inputs.append((topic, sub))
+        return sub
 
 
 class StepJoin:

@@ -17,7 +17,8 @@ from .controllers import CONTROLLERS, controller_class
 class H1Node(HkNode):
     def __init__(self, **kwargs):
         super().__init__("hk_h1", lambda extra: controller_class(extra["controller"]).Config, extra={
-            "state_period": (10, "publish h1_state every this many steps (0: never)"),
+            "state_period": (10, "publish h1_state every this many steps (0: never)",
+                             lambda v: None if v >= 0 else "must not be negative"),
             "controller": ("homeokinetic", f"the controller this node runs: {', '.join(CONTROLLERS)}")},
             fixed=("controller", *{k for cls in CONTROLLERS.values() for k in cls.FIXED}), **kwargs)
         cls = CONTROLLERS[self.extra["controller"]]

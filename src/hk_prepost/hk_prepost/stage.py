@@ -14,7 +14,8 @@ class PrePostStage(HkNode):
     the b in force before the step), 0 with b_k (post-processing)."""
 
     def __init__(self, name: str, data_topic: str, b_offset: int, **kwargs):
-        super().__init__(name, PrePostConfig, fixed=("motors", "sensor_map"), **kwargs)
+        # initial_b only matters before the first step.
+        super().__init__(name, PrePostConfig, fixed=("motors", "sensor_map", "initial_b"), **kwargs)
         self.prepost = self.config.make()
         self.last_b = self.prepost.b
         self.join = make_join(self.extra["stepping"], 2, self.process, offsets=[0, b_offset],
@@ -33,10 +34,6 @@ class PrePostStage(HkNode):
 
     def process(self, step: int, inputs) -> None:
         raise NotImplementedError
-
-    def on_config(self, new_config, changes) -> None:
-        if "initial_b" in changes:
-            raise FactorError("'initial_b' only matters before the first step; it cannot change at run time")
 
 
 def as_array(values) -> np.ndarray:

@@ -7,6 +7,8 @@ previous one is held.
 """
 from __future__ import annotations
 
+import math
+
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
@@ -24,12 +26,13 @@ class SimNode(HkNode):
     def __init__(self, **kwargs):
         fixed = [s.name for s in specs(SimConfig) if s.name not in RUNTIME_KEYS]
         super().__init__("hk_sim", SimConfig, extra={
-            "realtime_factor": (1.0, "real-time stepping: simulated seconds per wall-clock second"),
+            "realtime_factor": (1.0, "real-time stepping: simulated seconds per wall-clock second",
+                                lambda v: None if 0 < v < math.inf else "must be a positive finite number"),
             "max_steps": (0, "stop stepping after this many control steps (0: never)"),
             "gui": (False, "open the pybullet window (needs a display)"),
         }, fixed=fixed + ["max_steps", "gui"], **kwargs)
-        if self.extra["realtime_factor"] <= 0:
-            raise SystemExit("hk_sim: 'realtime_factor' must be positive")
+        if not 0 < self.extra["realtime_factor"] < math.inf:
+            raise SystemExit("hk_sim: 'realtime_factor' must be a positive finite number")
         self.sim = Simulator(self.config, gui=self.extra["gui"])
         self.pub_wheels = self.publisher("wheel_velocities")
         self.pub_pose = self.publisher("pose")

@@ -1,0 +1,28 @@
+"""Short versions of scripts/reliability.py: interruptions of the live graph, and consecutive runs in one process.
+(The script runs 10 interruption trials and the soak of three full runs.)"""
+import signal
+
+import pytest
+
+from graph_helpers import ROOT
+from hk_h2.experiment import load_experiment
+from reliability import interruption_trial, soak_batch, soak_graph
+
+pytestmark = pytest.mark.timeout(300)
+SHORT = {"h2": {"h1_only_end": 10.0, "constant_end": 30.0, "decay_end": 40.0, "test_normal_start": 40.0,
+                "test_normal_end": 60.0, "test_defect_start": 65.0, "test_defect_end": 80.0,
+                "training_goal_period": 10.0}, "sim": {"defect_time": 62.0}}
+
+
+@pytest.mark.parametrize("sig, after", [(signal.SIGINT, 2.0), (signal.SIGTERM, 4.5)], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupted_run_leaves_nothing_behind_and_repeats_exactly(tmp_path, sig, after):
+    result = interruption_trial(tmp_path / "run", sig, after)
+    assert result["ok"], result["problems"]
+    assert result["steps"] > 0 and result["bag_messages"] > 5 * result["steps"]
+
+
+@pytest.mark.parametrize("soak", [soak_batch, soak_graph], ids=["batch", "graph"])
+def test_three_runs_in_one_process_give_identical_results_without_growing(soak):
+    result = soak(load_experiment(ROOT / "config" / "paper.yaml").with_changes(**SHORT))
+    assert result["identical"], result
+    assert result["growth"] <= 0.10, result["rss_mb"]
