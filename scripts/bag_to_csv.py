@@ -15,10 +15,10 @@ from hk_common.ros import TOPICS
 from hk_h2.bag import BagError, read_arrays
 
 
-def export(bag_dir: Path, out: Path) -> dict[str, int]:
+def export(bag_dir: Path, out: Path, recover: bool = False) -> dict[str, int]:
     """Write the CSV files; return the number of rows per topic, and under 'malformed' the messages that did not
     fit their topic's layout (left out)."""
-    arrays, malformed = read_arrays(bag_dir, TOPICS)
+    arrays, malformed = read_arrays(bag_dir, TOPICS, recover)
     out.mkdir(parents=True, exist_ok=True)
     counts = {}
     for name, rows in arrays.items():
@@ -36,10 +36,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("bag", type=Path, help="the bag directory (RUN_DIR/bag)")
     ap.add_argument("--out", type=Path, help="output directory (default: next to the bag, bag_csv/)")
+    ap.add_argument("--recover", action="store_true", help="read a bag whose writer was killed up to its last "
+                    "whole chunk")
     args = ap.parse_args(argv)
     out = args.out or args.bag.parent / "bag_csv"
     try:
-        counts = export(args.bag, out)
+        counts = export(args.bag, out, args.recover)
     except BagError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

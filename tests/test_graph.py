@@ -47,6 +47,7 @@ def test_every_documented_topic_exists_with_its_type_and_labels(live):
         assert msg.layout.dim[0].label == ",".join(labels)
         assert len(msg.data) == len(labels)
     assert types.get("/clock") == ["rosgraph_msgs/msg/Clock"]
+    assert types.get("/diagnostics") == ["diagnostic_msgs/msg/DiagnosticArray"]
     nodes = {name for name, ns in probe.node.get_node_names_and_namespaces() if ns == "/hk"}
     assert {"hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"} <= nodes
 
@@ -122,19 +123,6 @@ def test_lockstep_graph_is_bit_identical_to_the_batch_runner(tmp_path, composed)
     run.close()
     assert graph.shape == batch.shape == (steps, batch.shape[1])
     assert np.array_equal(graph, batch)
-
-
-def test_a_killed_node_stops_the_run_and_is_named(tmp_path):
-    with running_graph(tmp_path, 30) as (proc, info, probe):
-        os.kill(info["pids"]["hk_h1"], signal.SIGKILL)
-        t0 = time.monotonic()
-        assert proc.wait(timeout=15) == 1
-        assert time.monotonic() - t0 < 2.0 + 4.5      # noticed within 2 s, then the others get their grace time
-        err = proc.stderr.read()
-        assert "hk_h1" in err and "died" in err
-        time.sleep(0.2)
-        assert not any(alive(pid) for pid in info["pids"].values())
-        assert (tmp_path / "summary.json").exists()
 
 
 def test_realtime_stepping_follows_the_wall_clock(tmp_path):

@@ -67,20 +67,23 @@ def test_a_parameter_changed_during_a_realtime_run_takes_effect_at_once_and_is_r
     probe.listen("/hk/pose")
     try:
         wait_for_step(tmp_path, proc, probe, 800)       # learning at the constant rate: exploration 0.9
+        asked_at = probe.last_step                      # the probe may lag: the graph is at this step or later
         changes = {"hk_h2": ("exploration", 0.2), "hk_h1": ("eps", 0.0)}
         for node, (name, value) in changes.items():
             req = SetParameters.Request(parameters=[Parameter(name=name, value=ParameterValue(
                 type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
             assert probe.call(SetParameters, f"/hk/{node}/set_parameters", req).results[0].successful
-        changed_at = probe.last_step
+        wait_for_step(tmp_path, proc, probe, probe.last_step + 1)
+        done_by = probe.last_step                       # this step's messages came after both changes
     finally:
         probe.close()
     assert proc.wait(timeout=120) == 0, proc.stderr.read()
     arrays, _ = read_arrays(tmp_path / "bag", {t: TOPICS[t] for t in ("h2_status", "h1_state")})
     col = TOPICS["h2_status"].index("exploration")
-    status = [d for _, d in arrays["h2_status"]]
-    before = {d[col] for d in status if 650 <= d[0] < changed_at - 5}
-    after = {d[col] for d in status if d[0] > changed_at + 10}
-    assert before == {0.9} and after == {0.2}              # the new exploration rules from then on
-    state = np.array([d for _, d in arrays["h1_state"] if d[0] > changed_at + 10])
+    explore = [(d[0], d[col]) for _, d in sorted(arrays["h2_status"]) if d[0] >= 650]
+    switches = [k for (k, a), (_, b) in zip(explore, explore[1:]) if a != b]
+    assert len(switches) == 1 and asked_at <= switches[0] <= done_by      # once, at the moment it was set
+    assert {v for k, v in explore if k <= switches[0]} == {0.9}
+    assert {v for k, v in explore if k > switches[0]} == {0.2}
+    state = np.array([d for _, d in arrays["h1_state"] if d[0] > done_by + 10])
     assert len(state) > 10 and np.ptp(state[:, 2:10], axis=0).max() == 0.0    # eps 0: C and A frozen

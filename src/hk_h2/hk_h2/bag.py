@@ -2,7 +2,8 @@
 
 A bag is a directory ``bag/`` with ``bag_0.mcap`` (messages as CDR, schemas as ros2msg, what `ros2 bag` and
 Foxglove read) and ``metadata.yaml`` (rosbag2's index, written when the bag is closed; `ros2 bag reindex` rebuilds
-it if a run was killed). Chunks are small, so a bag cut short still holds all but its last chunk.
+it if a run was killed). Chunks are small, so a bag cut short still holds all but its last chunk, and
+``read_bag(..., recover=True)`` reads them.
 """
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ from pathlib import Path
 
 import yaml
 from mcap.reader import make_reader
+from mcap.records import Channel, Message
+from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
 FLOAT64_MULTI_ARRAY = """\
@@ -89,30 +92,53 @@ class BagWriter:
         (self.directory / "metadata.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
 
 
-def read_bag(directory: Path):
-    """Yield (topic, log_time_ns, cdr bytes) of every message; BagError if it is not a readable bag."""
+def read_bag(directory: Path, recover: bool = False):
+    """Yield (topic, log_time_ns, cdr bytes) of every message; BagError if it is not a readable bag.
+
+    ``recover`` reads a bag that was cut short (its writer killed before it could close it) up to its last whole
+    chunk instead of refusing it; a file that is not MCAP at all is refused either way.
+    """
     path = Path(directory) / BAG_FILE
     if not path.is_file():
         raise BagError(f"{directory}: no {BAG_FILE}")
+    if recover:
+        yield from _read_prefix(path)
+        return
     try:
         with open(path, "rb") as f:
-            reader = make_reader(f)
-            for _schema, channel, message in reader.iter_messages():
+            for _schema, channel, message in make_reader(f).iter_messages():
                 yield channel.topic, message.log_time, message.data
-    except BagError:
-        raise
-    except Exception as err:   # the mcap reader raises many types for a corrupt file
-        raise BagError(f"{path}: corrupt or truncated MCAP: {type(err).__name__}: {err}") from None
+    except Exception as err:   # the mcap reader raises many types for a bad file
+        if next(_read_prefix(path), None) is not None:
+            raise BagError(f"{path}: truncated MCAP, its writer was killed ({type(err).__name__}); "
+                           f"read_bag(..., recover=True) or bag_to_csv.py --recover reads what it holds") from None
+        raise BagError(f"{path}: corrupt MCAP: {type(err).__name__}: {err}") from None
 
 
-def read_arrays(directory: Path, layouts: dict[str, tuple]) -> tuple[dict[str, list], int]:
+def _read_prefix(path: Path):
+    """The messages of an MCAP file in order, up to where it was cut; BagError if it holds none."""
+    topics, read = {}, 0
+    try:
+        with open(path, "rb") as f:
+            for record in StreamReader(f).records:
+                if isinstance(record, Channel):
+                    topics[record.id] = record.topic
+                elif isinstance(record, Message):
+                    read += 1
+                    yield topics[record.channel_id], record.log_time, record.data
+    except Exception as err:   # the cut, or garbage
+        if not read:
+            raise BagError(f"{path}: corrupt MCAP: {type(err).__name__}: {err}") from None
+
+
+def read_arrays(directory: Path, layouts: dict[str, tuple], recover: bool = False) -> tuple[dict[str, list], int]:
     """The Float64MultiArray topics of a bag named in ``layouts`` (short name -> entry labels) as lists of
     (log_time_ns, data) in recording order, and the number of messages that did not fit their layout (foreign or
     malformed: left out). BagError if the bag is unreadable."""
     from hk_common.cdr import CdrError, decode
     arrays: dict[str, list] = {}
     malformed = 0
-    for topic, log_ns, raw in read_bag(directory):
+    for topic, log_ns, raw in read_bag(directory, recover):
         name = topic.rsplit("/", 1)[-1]
         if name not in layouts:
             continue

@@ -128,6 +128,15 @@ class Supervisor:
         self.rss_mb = {}
 
     # -- the run -----------------------------------------------------------------------------------------------
+    def _note_signal(self, signum, frame) -> None:
+        self.stop_signal = signum
+
+    def spin(self, executor) -> None:
+        """One round of the executor; a SIGINT or SIGTERM noted meanwhile ends the run here."""
+        executor.spin_once(timeout_sec=0.05)
+        if self.stop_signal is not None:
+            raise KeyboardInterrupt
+
     def run(self) -> dict:
         lock = DomainLock(self.domain_id)
         os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
@@ -138,9 +147,12 @@ class Supervisor:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
         rclpy.init(signal_handler_options=SignalHandlerOptions.NO)   # Ctrl-C is ours: stop the nodes first
-        # Also when started in the background (SIGINT ignored) or by a tool that sends SIGTERM.
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-        signal.signal(signal.SIGTERM, _raise_interrupt)
+        # Also when started in the background (SIGINT ignored) or by a tool that sends SIGTERM. The handler only
+        # notes the signal; the loops act on it between callbacks, so an interrupt never lands inside a write of
+        # the recording and the bag is always closed whole.
+        self.stop_signal = None
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._note_signal)
         recorder = None
         t0 = time.perf_counter()
         complete = False
@@ -230,7 +242,7 @@ class Supervisor:
         missing = expected
         while time.monotonic() < deadline:
             self.check_processes()
-            executor.spin_once(timeout_sec=0.05)
+            self.spin(executor)
             seen = {name for name, ns in node.get_node_names_and_namespaces() if ns == self.namespace}
             missing = expected - seen
             if not missing and client.service_is_ready() and recorder.matched():
@@ -242,13 +254,13 @@ class Supervisor:
             raise GraphError(f"{what} not discovered within {self.discovery_timeout:.0f} s")
         settle = time.monotonic() + 0.5    # discovery seen here: give the nodes' own endpoints time to match
         while time.monotonic() < settle:
-            executor.spin_once(timeout_sec=0.05)
+            self.spin(executor)
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
                 raise GraphError("hk_sim did not answer its start request")
             self.check_processes()
-            executor.spin_once(timeout_sec=0.05)
+            self.spin(executor)
         if not future.result().success:
             raise GraphError(f"hk_sim refused to start: {future.result().message}")
 
@@ -257,7 +269,7 @@ class Supervisor:
         next_report = next_check = time.monotonic() + 2.0
         last_pose_at = None
         while not self.row_complete(last_step):
-            executor.spin_once(timeout_sec=0.05)
+            self.spin(executor)
             if self.stepping == "realtime" and "pose" in self.rows.get(last_step + 1, self.rows.get(last_step, {})):
                 # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
                 last_pose_at = last_pose_at or time.monotonic()
@@ -273,7 +285,7 @@ class Supervisor:
         # Topics arrive in any order: let the recording catch up on the last step's other messages too.
         deadline = time.monotonic() + 2.0
         while self.stepping == "lockstep" and recorder.behind(last_step) and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
+            self.spin(executor)
         self.ended = time.perf_counter()
         self.rss_mb = self.graph_rss_mb()
         return True
@@ -354,10 +366,6 @@ class Supervisor:
         summary.update(window_stats(self.cfg, trace))
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
         return summary
-
-
-def _raise_interrupt(signum, frame):
-    raise KeyboardInterrupt
 
 
 def _die_with_parent() -> None:

@@ -33,7 +33,25 @@ def test_bad_config_is_refused_before_anything_starts(tmp_path, text, match):
 
 def test_a_corrupt_bag_is_refused(tmp_path):
     (tmp_path / "bag_0.mcap").write_bytes(b"\x89MCAP0\r\n" + b"\x00garbage" * 10)
-    with pytest.raises(BagError, match="corrupt or truncated"):
+    with pytest.raises(BagError, match="corrupt|truncated"):
         list(read_bag(tmp_path))
+    with pytest.raises(BagError, match="corrupt|truncated"):
+        list(read_bag(tmp_path, recover=True))                 # not MCAP records at all: refused either way
     with pytest.raises(BagError, match="no bag_0.mcap"):
         list(read_bag(tmp_path / "missing"))
+
+
+def test_a_bag_cut_short_is_refused_unless_recovered_up_to_its_last_whole_chunk(tmp_path):
+    from hk_h2.bag import BagWriter
+    writer = BagWriter(tmp_path / "whole", {"/hk/b": "std_msgs/msg/Float64MultiArray"})
+    for k in range(20000):
+        writer.write("/hk/b", k.to_bytes(8, "little") * 8, log_ns=k)
+    writer.close()
+    data = (tmp_path / "whole" / "bag_0.mcap").read_bytes()
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "bag_0.mcap").write_bytes(data[: len(data) * 2 // 3])   # the writer killed mid-run: no footer
+    with pytest.raises(BagError, match="truncated"):
+        list(read_bag(cut))
+    recovered = [t for _, t, _ in read_bag(cut, recover=True)]
+    assert 0 < len(recovered) < 20000 and recovered == list(range(len(recovered)))   # a clean prefix
