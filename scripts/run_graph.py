@@ -44,6 +44,8 @@ def parse_args(argv=None):
     ap.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID of the graph (default: first free from 100)")
     ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>)")
     ap.add_argument("--discovery-timeout", type=float, default=30.0, help="seconds to wait for all nodes")
+    ap.add_argument("--stall-timeout", type=float, default=30.0, help="lock-step: stop a run that advances no "
+                    "step for this many seconds (a node hangs or a message was lost)")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap.parse_args(argv)
 
@@ -58,11 +60,13 @@ def main(argv=None) -> int:
             raise ConfigError("--steps must be positive")
         if args.factor <= 0:
             raise ConfigError("--factor must be positive")
+        if args.stall_timeout <= 0:
+            raise ConfigError("--stall-timeout must be positive")
         run_dir = args.run_dir or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}_{cfg.paradigm}_s{cfg.seed}"
         sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
                          stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
-                         steps=args.steps, gui=args.gui)
+                         steps=args.steps, gui=args.gui, stall_timeout=args.stall_timeout)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

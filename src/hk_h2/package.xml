@@ -13,7 +13,12 @@
   <exec_depend>hk_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-psutil</exec_depend>
+  <!-- mcap (the recording format) comes from PyPI: see requirements.txt -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -11,8 +11,11 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <!-- pybullet and imageio-ffmpeg (the video encoder) come from PyPI: see requirements.txt -->
 
   <test_depend>python3-pytest</test_depend>
 

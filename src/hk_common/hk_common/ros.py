@@ -144,9 +144,11 @@ class HkNode(Node):
         self._inputs: list[tuple[str, object]] = []
         self.foreign = {}                      # input topic -> most publishers seen on it beyond the one expected
         self.add_on_set_parameters_callback(self._on_set)
+        self._outputs: list[TopicPublisher] = []
         self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        # Wall-clock period: under simulated time a 1 s timer would fire 40 times a second.
-        self.create_timer(1.0, self._check_inputs, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._last_report, self._reported = 0.0, None
+        # Wall-clock period: under simulated time the timer would fire 40 times as often.
+        self.create_timer(0.25, self._check_graph, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _declare(self, name, default, desc):
         # (An empty list default is declared untyped by rclpy; an override from the parameters file types it.)
@@ -176,9 +178,12 @@ class HkNode(Node):
     def on_config(self, new_config, changes: dict) -> None:
         """Apply a validated change to the core; raise ConfigError to refuse it."""
 
-    def _check_inputs(self) -> None:
-        """Once a second: every input topic must have one publisher (a second one is foreign: in lock-step its
-        messages would compete with the graph's for the same steps), then the node's diagnostics."""
+    def _check_graph(self) -> None:
+        """Every input topic must have one publisher (a second one is foreign: in lock-step its messages would
+        compete with the graph's for the same steps). The node's diagnostics go out once a second, and at once
+        when what they say changes: they also tell the supervisor which inputs this node reads and how many
+        subscribers each of its outputs has matched, so that it starts the run only when no first message can be
+        lost."""
         for topic, sub in self._inputs:
             extra = sub.get_publisher_count() - 1
             if extra > self.foreign.get(topic, 0):
@@ -186,10 +191,16 @@ class HkNode(Node):
                 self.get_logger().warning(
                     f"foreign publisher on {sub.topic_name}: {extra + 1} publishers, the graph has one; its messages "
                     f"are refused only where their steps do not fit, so find and stop it")
-        level = DiagnosticStatus.WARN if self.rejected or self.foreign else DiagnosticStatus.OK
         values = {"rejected_messages": self.rejected, "last_rejection": self.last_rejection,
                   "foreign_publishers": sum(self.foreign.values()),
-                  "foreign_topics": ",".join(sorted(self.foreign))}
+                  "foreign_topics": ",".join(sorted(self.foreign)),
+                  "inputs": ",".join(topic for topic, _ in self._inputs),
+                  "subscribers": ",".join(f"{p.topic}={p.pub.get_subscription_count()}" for p in self._outputs)}
+        now = time.monotonic()
+        if values == self._reported and now - self._last_report < 1.0:
+            return
+        self._reported, self._last_report = values, now
+        level = DiagnosticStatus.WARN if self.rejected or self.foreign else DiagnosticStatus.OK
         status = DiagnosticStatus(level=level, name=self.get_fully_qualified_name(), hardware_id="hk",
                                   message="inputs refused or foreign publishers seen" if level else "ok",
                                   values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
@@ -210,7 +221,9 @@ class HkNode(Node):
             self.reject(reason)
 
     def publisher(self, topic: str) -> TopicPublisher:
-        return TopicPublisher(self, topic)
+        pub = TopicPublisher(self, topic)
+        self._outputs.append(pub)
+        return pub
 
     def subscribe(self, topic: str, callback: Callable[[int, list[float]], None]):
         """Subscribe to a topic of the TOPICS table (read as CDR bytes: no message objects are built);

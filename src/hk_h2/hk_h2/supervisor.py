@@ -74,6 +74,25 @@ def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
     return ns, nodes
 
 
+def unmatched_outputs(reports: dict[str, dict], nodes: set[str]) -> list[str]:
+    """What keeps the graph from starting, from the nodes' diagnostics: a node not heard from yet, or an output
+    that has matched fewer subscribers than the nodes reading it (plus the recorder). Empty when all is matched."""
+    if set(reports) < nodes:
+        return [f"{n} (no diagnostics yet)" for n in sorted(nodes - set(reports))]
+    readers: dict[str, int] = {}
+    for name in nodes:
+        for topic in filter(None, reports[name].get("inputs", "").split(",")):
+            readers[topic] = readers.get(topic, 0) + 1
+    out = []
+    for name in sorted(nodes):
+        for item in filter(None, reports[name].get("subscribers", "").split(",")):
+            topic, _, count = item.partition("=")
+            want = readers.get(topic, 0) + 1              # + the recorder, which takes every topic
+            if int(count) < want:
+                out.append(f"{name}'s {topic} ({count} of {want})")
+    return out
+
+
 class DomainLock:
     """Holds a ROS domain id for this run so that two supervisors on one machine never share one."""
 
@@ -109,7 +128,7 @@ class Supervisor:
     def __init__(self, cfg: ExperimentConfig, run_dir: Path, graph: Path, composed: bool = False,
                  stepping: str = "lockstep", realtime_factor: float = 1.0, domain_id: int | None = None,
                  discovery_timeout: float = 30.0, progress: Callable[[str], None] | None = None,
-                 steps: int | None = None, gui: bool = False):
+                 steps: int | None = None, gui: bool = False, stall_timeout: float = 30.0):
         self.cfg, self.run_dir = cfg, Path(run_dir)
         self.steps = cfg.steps if steps is None else min(steps, cfg.steps)
         self.gui = gui
@@ -122,6 +141,9 @@ class Supervisor:
         self.progress = progress or (lambda line: None)
         self.procs: dict[str, subprocess.Popen] = {}
         self.rows: dict[int, dict] = {}
+        self.newest = -1                # the highest step seen on any topic of the trajectory
+        # Lock-step: a run that advances no step for this long has lost a message (or a node hangs): stop it.
+        self.stall_timeout = stall_timeout
         self.status = None
         self.killed_hard = False
         self.started = self.ended = None
@@ -235,26 +257,38 @@ class Supervisor:
         return "\n".join("  " + line for line in text[-lines:]) or "  (empty log)"
 
     def wait_and_start(self, node, executor, recorder) -> None:
+        """Start the simulator once every node is up and every output of every node has matched all of its
+        subscribers (from the nodes' /diagnostics): a first message sent earlier would be lost, and lock-step
+        would wait for it forever."""
+        from diagnostic_msgs.msg import DiagnosticArray
         from std_srvs.srv import Trigger
         expected = {n.name for n in self.nodes}
+        reports: dict[str, dict] = {}
+
+        def on_diagnostics(msg):
+            for st in msg.status:
+                ns, _, name = st.name.rpartition("/")
+                if ns == self.namespace:
+                    reports[name] = {kv.key: kv.value for kv in st.values}
+        sub = node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 50)
         deadline = time.monotonic() + self.discovery_timeout
         client = node.create_client(Trigger, f"{self.namespace}/hk_sim/start")
-        missing = expected
+        missing, unmatched = expected, []
         while time.monotonic() < deadline:
             self.check_processes()
             self.spin(executor)
             seen = {name for name, ns in node.get_node_names_and_namespaces() if ns == self.namespace}
             missing = expected - seen
-            if not missing and client.service_is_ready() and recorder.matched():
+            unmatched = unmatched_outputs(reports, expected)
+            if not missing and client.service_is_ready() and recorder.matched() and not unmatched:
                 break
         else:
             what = (f"node(s) {', '.join(sorted(missing))}" if missing else
                     "the service hk_sim/start" if not client.service_is_ready() else
-                    f"publishers of {', '.join(recorder.unmatched())}")
+                    f"publishers of {', '.join(recorder.unmatched())}" if not recorder.matched() else
+                    f"the subscribers of {'; '.join(unmatched)}")
             raise GraphError(f"{what} not discovered within {self.discovery_timeout:.0f} s")
-        settle = time.monotonic() + 0.5    # discovery seen here: give the nodes' own endpoints time to match
-        while time.monotonic() < settle:
-            self.spin(executor)
+        node.destroy_subscription(sub)
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -268,8 +302,14 @@ class Supervisor:
         last_step = self.steps - 1
         next_report = next_check = time.monotonic() + 2.0
         last_pose_at = None
+        progress, progress_at = -1, time.monotonic()
         while not self.row_complete(last_step):
             self.spin(executor)
+            if self.newest != progress:
+                progress, progress_at = self.newest, time.monotonic()
+            elif self.stepping == "lockstep" and time.monotonic() - progress_at > self.stall_timeout:
+                raise GraphError(f"no progress for {self.stall_timeout:g} s at step {progress}: a node hangs or a "
+                                 f"message of that step never arrived; see the nodes' logs and /diagnostics")
             if self.stepping == "realtime" and "pose" in self.rows.get(last_step + 1, self.rows.get(last_step, {})):
                 # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
                 last_pose_at = last_pose_at or time.monotonic()
@@ -310,7 +350,7 @@ class Supervisor:
 
     def report(self, t0: float) -> None:
         st = self.status or [0] * len(TOPICS["h2_status"])
-        steps = max(self.rows, default=0)
+        steps = max(self.newest, 0)
         sim_t = steps * self.cfg.sim.control_dt
         wall = time.perf_counter() - t0
         self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated, "
@@ -320,6 +360,7 @@ class Supervisor:
     def on_message(self, topic: str, data: list[float]) -> None:
         step = int(data[0])
         self.rows.setdefault(step, {})[topic] = data[1:]
+        self.newest = max(self.newest, step)
         if topic == "h2_status":
             self.status = data
 
