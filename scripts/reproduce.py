@@ -52,6 +52,8 @@ def parse_args(argv=None):
     ap.add_argument("--jobs", type=int, default=mp.cpu_count(), help="runs in parallel (default: all cores)")
     ap.add_argument("--quick", action="store_true", help="short schedule, one seed unless --seeds is given")
     ap.add_argument("--graph", action="store_true", help="run every run through the ROS 2 graph")
+    ap.add_argument("--open-arena", action="store_true", help="without the obstacle boxes of the authors' code: "
+                    "the arena as the paper describes it (a square arena with four goals)")
     args = ap.parse_args(argv)
     if args.seeds is None:
         args.seeds = [1] if args.quick else list(range(1, args.runs + 1))
@@ -61,6 +63,8 @@ def parse_args(argv=None):
 def experiment(args, paradigm: str, seed: int) -> ExperimentConfig:
     cfg = load_experiment(args.config_dir / ("paper.yaml" if paradigm == "p" else f"paper_{paradigm}.yaml"),
                           seed=seed)
+    if args.open_arena:
+        cfg = cfg.with_changes(sim={"obstacles_on": False})
     return cfg.with_changes(**QUICK) if args.quick else cfg
 
 
@@ -199,6 +203,7 @@ def report(path: Path, args, results: list[dict], wall: float) -> None:
     lines = ["# Reproduction of figure 3", "",
              f"{len(results)} runs ({', '.join(args.paradigms)} x seeds {args.seeds}), "
              f"{'quick schedule' if args.quick else 'the full schedule of the paper'}, "
+             f"{'open arena (no obstacles)' if args.open_arena else 'arena with the obstacles of the reference'}, "
              f"{'through the ROS 2 graph' if args.graph else 'batch runner'}; "
              f"this invocation took {wall:.0f} s of wall time (runs already done are not rerun); the runs "
              f"took {sum(r['wall_s'] for r in results):.0f} s between them.", "",
@@ -237,6 +242,7 @@ def main(argv=None) -> int:
     wall = time.perf_counter() - t0
     write_atomic(args.out / "reproduction.json", json.dumps(
         {"paradigms": args.paradigms, "seeds": args.seeds, "quick": args.quick, "graph": args.graph,
+         "open_arena": args.open_arena,
          "configs": {p: str(args.config_dir / ("paper.yaml" if p == "p" else f"paper_{p}.yaml"))
                      for p in args.paradigms}, "wall_s": wall}, indent=2))
     write_table(args.out / "results.csv", results)

@@ -22,3 +22,12 @@ def test_the_framework_reaches_goals_in_both_tests(summaries):
 def test_pure_homeokinesis_reaches_fewer_goals_than_the_framework(summaries):
     h = summaries["h"]
     assert h["complete"] and h["goals_normal"] < summaries["p"]["goals_normal"]
+
+
+def test_manual_primitives_reach_goals_and_fail_with_the_inverted_motor():
+    # In the arena as the paper describes it (no obstacle boxes: with them the forward-only primitives get stuck
+    # at the box across the leg 1 -> 2, see README Results).
+    cfg = load_experiment(ROOT / "config" / "paper_m.yaml", seed=2).with_changes(sim={"obstacles_on": False})
+    m = run_batch(cfg)
+    assert m["complete"] and m["goals_normal"] >= 20
+    assert m["goals_defect"] < m["goals_normal"] / 2

@@ -65,3 +65,11 @@ def test_graph_and_batch_agree_on_one_short_run(quick, tmp_path):
     g = json.loads((tmp_path / "runs" / "p_s1" / "summary.json").read_text())
     b = json.loads((out / "runs" / "p_s1" / "summary.json").read_text())
     assert (g["goals_normal"], g["goals_defect"]) == (b["goals_normal"], b["goals_defect"])
+
+
+def test_open_arena_runs_without_obstacles_and_says_so(tmp_path):
+    proc = reproduce(tmp_path, "--paradigms", "m", "--open-arena")
+    assert proc.returncode == 0, proc.stderr
+    config = (tmp_path / "runs" / "m_s1" / "config.yaml").read_text()
+    assert "obstacles_on: false" in config
+    assert "open arena (no obstacles)" in (tmp_path / "report.md").read_text()
