@@ -77,11 +77,12 @@ def interruption_trial(run_dir: Path, sig: int, after_s: float, seed: int = 1) -
             problems.append(f"summary says {steps} steps (complete {summary['complete']}), trajectory has "
                             f"{len(trace)}")
         messages = sum(1 for _ in read_bag(run_dir / "bag"))
-        run = Run(load_experiment(run_dir / "config.yaml"))
-        batch = np.array([run.step() for _ in range(len(trace))]).reshape(len(trace), -1)
-        run.close()
-        if not np.array_equal(batch, trace):
-            problems.append("the recorded trajectory differs from the batch runner's")
+        if len(trace):                 # (interrupted before the first step: nothing to compare)
+            run = Run(load_experiment(run_dir / "config.yaml"))
+            batch = np.array([run.step() for _ in range(len(trace))])
+            run.close()
+            if not np.array_equal(batch, trace):
+                problems.append("the recorded trajectory differs from the batch runner's")
     except Exception as err:       # any unreadable output is a failed trial, reported as such
         problems.append(f"outputs unreadable: {type(err).__name__}: {err}")
     return {"signal": signal.Signals(sig).name, "after_s": after_s, "exit_s": took, "steps": steps,

@@ -14,11 +14,13 @@ SHORT = {"h2": {"h1_only_end": 10.0, "constant_end": 30.0, "decay_end": 40.0, "t
                 "training_goal_period": 10.0}, "sim": {"defect_time": 62.0}}
 
 
-@pytest.mark.parametrize("sig, after", [(signal.SIGINT, 2.0), (signal.SIGTERM, 4.5)], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("sig, after", [(signal.SIGINT, 0.3), (signal.SIGTERM, 8.0)],
+                         ids=["SIGINT-while-starting", "SIGTERM-while-running"])
 def test_an_interrupted_run_leaves_nothing_behind_and_repeats_exactly(tmp_path, sig, after):
     result = interruption_trial(tmp_path / "run", sig, after)
     assert result["ok"], result["problems"]
-    assert result["steps"] > 0 and result["bag_messages"] > 5 * result["steps"]
+    if after > 5:
+        assert result["steps"] > 0 and result["bag_messages"] > 5 * result["steps"]
 
 
 @pytest.mark.parametrize("soak", [soak_batch, soak_graph], ids=["batch", "graph"])

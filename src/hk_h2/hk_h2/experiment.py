@@ -16,6 +16,7 @@ the simulator steps. So the same seed and configuration give the same numbers in
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import math
 import time
@@ -274,5 +275,10 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
 
 
 def read_trace(path: Path) -> np.ndarray:
-    """A trajectory.csv back as an array (columns TRACE_COLUMNS)."""
-    return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    """A trajectory.csv back as an array (columns TRACE_COLUMNS); a run stopped before its first step has none."""
+    with open(path) as f:
+        f.readline()                                   # the header
+        rest = f.read()
+    if not rest.strip():
+        return np.empty((0, len(TRACE_COLUMNS)))
+    return np.loadtxt(io.StringIO(rest), delimiter=",", ndmin=2)
