@@ -9,6 +9,7 @@ from std_msgs.msg import Float64MultiArray
 
 from graph_helpers import running_graph, wait_for_step
 from hk_common.ros import LOCKSTEP_QOS, TOPICS
+from hk_h2.bag import read_arrays
 from hk_h2.experiment import read_trace
 
 pytestmark = pytest.mark.timeout(240)
@@ -60,6 +61,11 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
     trace = read_trace(tmp_path / "trajectory.csv")
     assert len(trace) > step and np.all(np.isfinite(trace))
     assert np.all(np.abs(trace[:, 12:16]) <= 1.0)         # commands stayed in range
+    # Nothing non-finite reached H1's state (C, A, E) or H2's learning (reward, rates) either.
+    arrays, _ = read_arrays(tmp_path / "bag", {t: TOPICS[t] for t in ("h1_state", "h2_status")})
+    for topic in ("h1_state", "h2_status"):
+        values = np.array([d for _, d in arrays[topic]])
+        assert len(values) > 5 and np.all(np.isfinite(values)), topic
     logs = {p.stem: p.read_text() for p in (tmp_path / "logs").glob("*.log")}
     for node in ("hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"):
         assert "rejected" in logs[node], f"{node} did not report the bad messages"
