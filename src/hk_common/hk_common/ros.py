@@ -108,7 +108,7 @@ class HkNode(Node):
     """A node over one core configuration: its parameters are declared from the config's fields (descriptions,
     ranges), a run-time change is validated by the core's own rules and refused with the reason, or handed to
     ``on_config``. ``extra`` declares node-only parameters: name -> (default, description[, check]), where
-    check(value) returns what is wrong with a run-time change, or None. ``config_cls`` may
+    check(value) returns what is wrong with a value (at start or in a run-time change), or None. ``config_cls`` may
     also be a function of the node-only values that returns the class (a node whose core is chosen by a
     parameter)."""
 
@@ -124,6 +124,10 @@ class HkNode(Node):
             self._declare(key, default, ParameterDescriptor(type=_TYPES[kind], description=text,
                                                             read_only=key in self._fixed))
         self.extra = {key: self._value(key) for key in extra}
+        for key, check in self._checks.items():          # the same rule at start as for a run-time change
+            problem = check(self.extra[key])
+            if problem:
+                raise SystemExit(f"{self.get_fully_qualified_name()}: '{key}' {problem}, got {self.extra[key]!r}")
         if not isinstance(config_cls, type):
             try:
                 config_cls = config_cls(self.extra)

@@ -31,8 +31,6 @@ class SimNode(HkNode):
             "max_steps": (0, "stop stepping after this many control steps (0: never)"),
             "gui": (False, "open the pybullet window (needs a display)"),
         }, fixed=fixed + ["max_steps", "gui"], **kwargs)
-        if not 0 < self.extra["realtime_factor"] < math.inf:
-            raise SystemExit("hk_sim: 'realtime_factor' must be a positive finite number")
         self.sim = Simulator(self.config, gui=self.extra["gui"])
         self.pub_wheels = self.publisher("wheel_velocities")
         self.pub_pose = self.publisher("pose")
