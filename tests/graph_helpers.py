@@ -92,6 +92,7 @@ class Probe:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.messages: dict[str, list] = {}
+        self.subs: dict[str, object] = {}
         self.last_step = -1
 
     def listen(self, topic: str) -> None:
@@ -103,7 +104,15 @@ class Probe:
             self.messages.setdefault(topic, []).append(msg)
             if topic.endswith("/pose") and len(msg.data) == 10 and np.isfinite(msg.data[0]):
                 self.last_step = max(self.last_step, int(msg.data[0]))   # (ignores what a test injects)
-        self.node.create_subscription(Float64MultiArray, topic, cb, LOCKSTEP_QOS)
+        self.subs[topic] = self.node.create_subscription(Float64MultiArray, topic, cb, LOCKSTEP_QOS)
+
+    def wait_matched(self, timeout: float = 30.0) -> None:
+        """Until every topic listened to has matched its publisher (messages sent before are not seen)."""
+        deadline = time.monotonic() + timeout
+        while any(sub.get_publisher_count() == 0 for sub in self.subs.values()) and time.monotonic() < deadline:
+            self.spin(0.05)
+        unmatched = [t for t, sub in self.subs.items() if sub.get_publisher_count() == 0]
+        assert not unmatched, f"the probe never matched {unmatched}"
 
     def spin(self, seconds: float) -> None:
         end = time.monotonic() + seconds

@@ -30,6 +30,7 @@ def live(tmp_path_factory):
     for topic in TOPICS:
         probe.listen(f"/hk/{topic}")
     wait_for_step(run_dir, proc, probe, 0)
+    probe.wait_matched()                             # the graph runs fast: count only from when all topics reach us
     wait_for_step(run_dir, proc, probe, max(700, probe.last_step + 300))   # past the H1-only minute: b changes
     probe.spin(1.0)                                  # take in what the other topics delivered meanwhile
     yield {"proc": proc, "info": info, "probe": probe, "run_dir": run_dir, "shm_before": shm_before}
