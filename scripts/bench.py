@@ -19,12 +19,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pybullet as p
 
 from hk_common.config import build
 from hk_h1.homeokinetic import Homeokinetic, HomeokineticConfig
 from hk_prepost.framework import Framework, PrePost
 from hk_sim.config import SimConfig
-from hk_sim.world import Simulator, servo
+from hk_sim.world import Simulator, drive
 
 BENCHES = {}
 RESULTS: dict = {}
@@ -52,7 +53,8 @@ def commands(steps: int) -> np.ndarray:
 
 @bench
 def simulator(args) -> dict:
-    """Control steps per second: the simulator core against bare stepping of the same world and servo."""
+    """Control steps per second: the simulator core against bare stepping of the same world, motors and contact
+    model, and against Bullet alone (the same world stepped with no contact model: the floor under both)."""
     cfg = SimConfig()
     cmds = commands(args.steps)
     sim = Simulator(cfg)
@@ -63,22 +65,28 @@ def simulator(args) -> dict:
             sim.step(c)
 
     def bare():
-        # The same world, wheel servo and contact friction (they are part of the physics), without the core's checks,
-        # defect, noise and observation.
+        # The same world, wheel motors and contact friction (they are part of the physics), without the core's
+        # checks, defect, noise and observation.
         sim.reset(0)
         for c in cmds:
-            servo(sim.client, sim.robot, [v * cfg.wheel_speed for v in c], cfg.motor_gain, cfg.max_torque, cfg.substeps,
-                  sim.friction)
+            drive(sim.client, sim.contacts, [v * cfg.wheel_speed for v in c], cfg.substeps)
 
-    t_core, t_bare = [], []
-    for _ in range(args.repeats):       # interleaved, so drifts of the machine hit both alike
-        t_core.append(timed(core, 1))
-        t_bare.append(timed(bare, 1))
+    def bullet():
+        sim.reset(0)
+        for c in cmds:
+            sim.contacts.set_targets([v * cfg.wheel_speed for v in c])
+            for _ in range(cfg.substeps):
+                p.stepSimulation(physicsClientId=sim.client)
+
+    times = {"core": [], "bare": [], "bullet": []}
+    for _ in range(args.repeats):       # interleaved, so drifts of the machine hit all alike
+        for name, fn in (("core", core), ("bare", bare), ("bullet", bullet)):
+            times[name].append(timed(fn, 1))
     sim.close()
-    core_rate = args.steps / statistics.median(t_core)
-    bare_rate = args.steps / statistics.median(t_bare)
-    return {"core_steps_per_s": core_rate, "bare_steps_per_s": bare_rate,
-            "core_overhead": bare_rate / core_rate - 1.0, "control_step_us": 1e6 / core_rate,
+    core_rate, bare_rate, bullet_rate = (args.steps / statistics.median(times[k]) for k in ("core", "bare", "bullet"))
+    return {"core_steps_per_s": core_rate, "bare_steps_per_s": bare_rate, "bullet_alone_steps_per_s": bullet_rate,
+            "core_overhead": bare_rate / core_rate - 1.0, "contact_model_share": 1.0 - bare_rate / bullet_rate,
+            "control_step_us": 1e6 / core_rate,
             "target": "core overhead <= 10 % over bare stepping"}
 
 

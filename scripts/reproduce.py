@@ -37,13 +37,15 @@ QUICK = {"h2": {"h1_only_end": 20.0, "constant_end": 60.0, "decay_end": 90.0, "t
                 "test_normal_end": 150.0, "test_defect_start": 160.0, "test_defect_end": 220.0,
                 "training_goal_period": 20.0},
          "sim": {"defect_time": 155.0}}
+ARENA = {False: "open arena (as in the paper)", True: "with the obstacle boxes of the authors' code"}
 COLUMNS = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect",
            "collisions_normal", "collisions_defect", "goals_outside_tests", "wall_s", "graph")
 
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", type=Path, default=ROOT / "runs" / "reproduce", help="output directory")
+    ap.add_argument("--out", type=Path, help="output directory (default runs/reproduce, or "
+                    "runs/reproduce_obstacles with --obstacles)")
     ap.add_argument("--config-dir", type=Path, default=ROOT / "config",
                     help="where paper.yaml, paper_h.yaml and paper_m.yaml are")
     ap.add_argument("--paradigms", nargs="+", default=["h", "p", "m"], choices=["h", "p", "m"])
@@ -52,9 +54,11 @@ def parse_args(argv=None):
     ap.add_argument("--jobs", type=int, default=mp.cpu_count(), help="runs in parallel (default: all cores)")
     ap.add_argument("--quick", action="store_true", help="short schedule, one seed unless --seeds is given")
     ap.add_argument("--graph", action="store_true", help="run every run through the ROS 2 graph")
-    ap.add_argument("--open-arena", action="store_true", help="without the obstacle boxes of the authors' code: "
-                    "the arena as the paper describes it (a square arena with four goals)")
+    ap.add_argument("--obstacles", action="store_true", help="the variant with the four obstacle boxes of the "
+                    "authors' archived code (the paper's arena, the default, is open)")
     args = ap.parse_args(argv)
+    if args.out is None:
+        args.out = ROOT / "runs" / ("reproduce_obstacles" if args.obstacles else "reproduce")
     if args.seeds is None:
         args.seeds = [1] if args.quick else list(range(1, args.runs + 1))
     return args
@@ -63,8 +67,8 @@ def parse_args(argv=None):
 def experiment(args, paradigm: str, seed: int) -> ExperimentConfig:
     cfg = load_experiment(args.config_dir / ("paper.yaml" if paradigm == "p" else f"paper_{paradigm}.yaml"),
                           seed=seed)
-    if args.open_arena:
-        cfg = cfg.with_changes(sim={"obstacles_on": False})
+    if args.obstacles:
+        cfg = cfg.with_changes(sim={"obstacles_on": True})
     return cfg.with_changes(**QUICK) if args.quick else cfg
 
 
@@ -182,16 +186,22 @@ def figure2(path: Path, args, results: list[dict]) -> None:
     plot_traces(path, cfg.sim, panels, cfg.h2.reach_radius, "Figure 2: traces in the normal test")
 
 
-def targets(results: list[dict], paradigms) -> list[tuple[str, str, bool]]:
-    """(target, measured figure, met) for each target of the paper whose paradigm was run."""
+def targets(results: list[dict], paradigms, obstacles: bool) -> list[tuple[str, str, bool]]:
+    """(target, measured figure, met) for each target whose paradigm was run. In the paper's open arena: the
+    paper's figures. With the boxes (a variant the paper did not run): p against the authors' body in ODE (24.5
+    goals there, docs/physics.md), and no target for m, which reaches no goal there even in ODE."""
     out = []
     mean = {p: (goals(results, p, "normal").mean(), goals(results, p, "defect").mean()) for p in paradigms}
-    for p, text, test in (("h", "h about 2.5", lambda n: 2.5 / 1.5 <= n <= 2.5 * 1.5),
-                          ("p", "p at least 27", lambda n: n >= 27), ("m", "m about 34", lambda n: 34 / 1.5 <= n <= 51)):
+    normal = [("p", "p at least 22", lambda n: n >= 22)] if obstacles else [
+        ("h", "h about 2.5", lambda n: 2.5 / 1.5 <= n <= 2.5 * 1.5), ("p", "p at least 27", lambda n: n >= 27),
+        ("m", "m about 34", lambda n: 34 / 1.5 <= n <= 51)]
+    defect = [("p", "p* at least 80 % of p", lambda r: r >= 0.8)]
+    if not obstacles:
+        defect.insert(0, ("m", "m* at most a third of m", lambda r: r <= 1 / 3))
+    for p, text, test in normal:
         if p in mean:
             out.append((f"normal test: {text}", f"{mean[p][0]:.1f}", test(mean[p][0])))
-    for p, text, test in (("m", "m* at most a third of m", lambda r: r <= 1 / 3),
-                          ("p", "p* at least 80 % of p", lambda r: r >= 0.8)):
+    for p, text, test in defect:
         if p in mean:
             n, d = mean[p]
             out.append((f"defective test: {text}", f"{d:.1f} / {n:.1f}", n > 0 and test(d / n)))
@@ -203,7 +213,7 @@ def report(path: Path, args, results: list[dict], wall: float) -> None:
     lines = ["# Reproduction of figure 3", "",
              f"{len(results)} runs ({', '.join(args.paradigms)} x seeds {args.seeds}), "
              f"{'quick schedule' if args.quick else 'the full schedule of the paper'}, "
-             f"{'open arena (no obstacles)' if args.open_arena else 'arena with the obstacles of the reference'}, "
+             f"{ARENA[args.obstacles]}, "
              f"{'through the ROS 2 graph' if args.graph else 'batch runner'}; "
              f"this invocation took {wall:.0f} s of wall time (runs already done are not rerun); the runs "
              f"took {sum(r['wall_s'] for r in results):.0f} s between them.", "",
@@ -225,7 +235,8 @@ def report(path: Path, args, results: list[dict], wall: float) -> None:
                 lines.append(f"- {case}: {a} vs {b}: U = {u:.1f}, p = {pval:.3g}")
     lines += ["", "Targets of the reproduction (\"about\": within a factor of 1.5 of the paper's mean):", "",
               "| target | measured | met |", "|---|---|---|"]
-    lines += [f"| {name} | {value} | {'yes' if ok else 'no'} |" for name, value, ok in targets(results, args.paradigms)]
+    met = targets(results, args.paradigms, args.obstacles)
+    lines += [f"| {name} | {value} | {'yes' if ok else 'no'} |" for name, value, ok in met]
     lines += ["", "![figure 3](figure3.png)", "", "![figure 2](figure2.png)", ""]
     write_atomic(path, "\n".join(lines))
 
@@ -242,7 +253,7 @@ def main(argv=None) -> int:
     wall = time.perf_counter() - t0
     write_atomic(args.out / "reproduction.json", json.dumps(
         {"paradigms": args.paradigms, "seeds": args.seeds, "quick": args.quick, "graph": args.graph,
-         "open_arena": args.open_arena,
+         "obstacles": args.obstacles,
          "configs": {p: str(args.config_dir / ("paper.yaml" if p == "p" else f"paper_{p}.yaml"))
                      for p in args.paradigms}, "wall_s": wall}, indent=2))
     write_table(args.out / "results.csv", results)

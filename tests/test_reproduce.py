@@ -67,9 +67,9 @@ def test_graph_and_batch_agree_on_one_short_run(quick, tmp_path):
     assert (g["goals_normal"], g["goals_defect"]) == (b["goals_normal"], b["goals_defect"])
 
 
-def test_open_arena_runs_without_obstacles_and_says_so(tmp_path):
-    proc = reproduce(tmp_path, "--paradigms", "m", "--open-arena")
+def test_obstacle_variant_places_the_boxes_and_says_so(tmp_path):
+    proc = reproduce(tmp_path, "--paradigms", "m", "--obstacles")
     assert proc.returncode == 0, proc.stderr
     config = (tmp_path / "runs" / "m_s1" / "config.yaml").read_text()
-    assert "obstacles_on: false" in config
-    assert "open arena (no obstacles)" in (tmp_path / "report.md").read_text()
+    assert "obstacles_on: true" in config
+    assert "with the obstacle boxes of the authors' code" in (tmp_path / "report.md").read_text()

@@ -44,8 +44,8 @@ def test_slower_side_is_the_side_it_turns_to(cmd, sign):
 
 
 def test_contacts_slip_like_ode_viscously_and_without_stiction():
-    """A sideways push far below mu N moves the robot at v = F k_eff (ODE's force-dependent slip), where Coulomb
-    friction with stiction would hold it still."""
+    """A sideways push far below mu N moves the robot at v = k F (ODE's force-dependent slip, k exact), where
+    Coulomb friction with stiction would hold it still."""
     with make() as sim:
         sim.reset(0)
         drive(sim, [0, 0, 0, 0], 10)
@@ -53,12 +53,41 @@ def test_contacts_slip_like_ode_viscously_and_without_stiction():
         push = 6.0                                   # N sideways; 4 mu N is about 280 N
         for _ in range(200):
             p.applyExternalForce(sim.robot, -1, (0, push, 0), (0, 0, 0), p.LINK_FRAME, physicsClientId=sim.client)
-            sim.friction.apply([0.0] * 4)
+            sim.contacts.apply()
             p.stepSimulation(physicsClientId=sim.client)
         y1 = p.getBasePositionAndOrientation(sim.robot, physicsClientId=sim.client)[0][1]
-        # Four wheels, each yielding 1 / (k + dt / m) N per m/s with k = 0.01 m/s per N: about 0.02 m/s.
-        expected = push / (4 / (0.01 + 0.01 / 3.0)) * 2.0
-        assert 0.5 * expected < y1 - y0 < 2.0 * expected
+        # Four wheel contacts share the push, each sliding at k F with k = 0.01 m/s per N: 0.015 m/s for 2 s.
+        assert y1 - y0 == pytest.approx(push / 4 * 0.01 * 2.0, rel=0.15)
+
+
+def steady(sim, cmd, steps=300, settle=150):
+    """Mean yaw rate, planar speed and wheel rates over the last steps - settle control steps."""
+    obs = [sim.step(cmd) for _ in range(steps)][settle:]
+    yaw = float(np.mean([o.velocity[2] for o in obs]))
+    speed = float(np.mean([math.hypot(*o.velocity[:2]) for o in obs]))
+    return yaw, speed, np.mean([o.wheel for o in obs], axis=0)
+
+
+def test_steady_turn_matches_the_authors_body_in_ode():
+    """Reference (docs/physics.md): commands (0.3, 0.6, 0.3, 0.6) on the ODE rebuild of LpzRobots' Nimm4 settle at
+    wheel rates 0.300 / 0.533, yaw rate 0.674 rad/s, turning radius 1.55 m."""
+    with make() as sim:
+        sim.reset(0)
+        yaw, speed, wheel = steady(sim, [0.3, 0.6, 0.3, 0.6])
+        assert yaw == pytest.approx(0.674, rel=0.03)
+        assert speed / yaw == pytest.approx(1.55, rel=0.03)
+        assert (wheel[0] + wheel[2]) / 2 == pytest.approx(0.300, abs=0.01)
+        assert (wheel[1] + wheel[3]) / 2 == pytest.approx(0.533, abs=0.01)
+
+
+def test_straight_line_at_full_command_holds_the_motor_rate():
+    """The velocity motor holds 15 rad/s on flat ground (it needs far less than 1.5 N m there): 2.5 m/s."""
+    with make(start_x=-14.0) as sim:
+        sim.reset(0)
+        drive(sim, [1, 1, 1, 1], 10)
+        yaw, speed, wheel = steady(sim, [1, 1, 1, 1], steps=60, settle=0)
+        assert speed == pytest.approx(2.5, rel=0.01)
+        assert np.allclose(wheel, 1.0, atol=0.005) and abs(yaw) < 0.01
 
 
 def test_a_robot_driving_into_a_wall_at_an_angle_yields_and_slides_along_it():
@@ -90,7 +119,7 @@ def test_wall_stops_the_robot_without_tunnelling_or_flipping():
 
 
 def test_obstacle_box_blocks_the_way():
-    with Simulator(build(SimConfig, {"noise_strength": 0.0})) as sim:
+    with make(obstacles_on=True) as sim:
         sim.reset(0)                                 # facing +x, the box at (10, 0) ahead
         obs = drive(sim, [1, 1, 1, 1], 60)
         assert obs.contact and obs.pose[0] < 10.0 - 1.5

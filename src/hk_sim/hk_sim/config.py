@@ -7,7 +7,8 @@ from hk_common.config import ConfigError, param
 
 # (-10,-10), (10,10), (10,-10), (-10,10): a diagonal, a side, a diagonal, a side.
 PAPER_GOALS = (-10.0, -10.0, 10.0, 10.0, 10.0, -10.0, -10.0, 10.0)
-# centre x, centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
+# The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
+# centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
 PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3.0, 0.0, 10.0, 2.0, 3.0)
 
 
@@ -20,7 +21,8 @@ class SimConfig:
     wall_height: float = param(0.5, "wall height in m", lo=0.05, hi=10.0)
     goals: tuple[float, ...] = param(PAPER_GOALS, "goal positions x0, y0, x1, y1, ... in m (markers only, "
                                      "no collision)", multiple_of=2)
-    obstacles_on: bool = param(True, "place the obstacle boxes")
+    obstacles_on: bool = param(False, "place the obstacle boxes of the authors' archived code (the paper's arena "
+                               "is open)")
     obstacles: tuple[float, ...] = param(PAPER_OBSTACLES, "obstacle boxes cx, cy, sx, sy, ... in m",
                                          multiple_of=4)
     obstacle_height: float = param(1.0, "obstacle height in m", lo=0.05, hi=10.0)
@@ -28,10 +30,8 @@ class SimConfig:
     start_y: float = param(0.0, "start position y in m")
     start_yaw: float = param(0.0, "start heading in rad (0 = facing +x)", lo=-3.2, hi=3.2)
     wheel_speed: float = param(15.0, "wheel rate in rad/s per unit command", lo=0.0, hi=1000.0, lo_open=True)
-    max_torque: float = param(1.5, "wheel motor torque limit in N m", lo=0.0, hi=1000.0, lo_open=True)
-    motor_gain: float = param(1.5, "wheel servo stiffness: torque = gain * (target - rate) in N m s/rad, "
-                              "clipped at max_torque", lo=0.0, hi=5.0, lo_open=True)
-    # Contact friction as LpzRobots sets it (reference section 2): mu = roughness_1 * roughness_2 and
+    max_torque: float = param(1.5, "torque limit of the wheels' velocity motors in N m", lo=0.0, hi=1000.0, lo_open=True)
+    # Contact friction as LpzRobots sets it (docs/physics.md): mu = roughness_1 * roughness_2 and
     # slip = slip_1 + slip_2 for each pair; the wheels are rubber, chassis, ground and walls the default substance.
     wheel_roughness: float = param(3.0, "roughness of the wheels (LpzRobots rubber: 3)", lo=0.0, hi=100.0)
     wheel_slip: float = param(0.0, "force-dependent slip of the wheels in m/s per N (rubber: 0)", lo=0.0, hi=10.0)

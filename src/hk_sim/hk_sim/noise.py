@@ -1,4 +1,4 @@
-"""Coloured uniform sensor noise, as LpzRobots' ColorUniformNoise (reference section 4)."""
+"""Coloured uniform sensor noise, as LpzRobots' ColorUniformNoise (docs/experiment.md, Sensors and noise)."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,7 +1,7 @@
 """The Nimm4 four-wheeled robot of the authors' experiment, built in pybullet.
 
 Body frame: x forward, y left, z up (ROS convention). The LpzRobots original has its front along local +z; only
-the frame naming differs, the geometry is the same (reference section 2).
+the frame naming differs, the geometry is the same (docs/physics.md).
 """
 from __future__ import annotations
 

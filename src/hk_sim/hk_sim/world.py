@@ -14,7 +14,7 @@ import pybullet as p
 
 from .arena import build_arena
 from .config import SimConfig
-from .contact import SlipFriction, Surface
+from .contact import SlipContacts, Surface
 from .noise import ColouredNoise
 from .robot import WHEEL_NAMES, build_robot
 
@@ -51,21 +51,12 @@ def check_commands(commands) -> list[float]:
     return [min(1.0, max(-1.0, v)) for v in values]
 
 
-def servo(client: int, robot: int, target_rates: list[float], gain: float, max_torque: float, substeps: int,
-          friction: SlipFriction) -> None:
-    """Step the physics ``substeps`` times under the wheel servo: before every physics step each wheel gets the
-    torque gain * (target - rate), clipped at +-max_torque, as a motor driver running at the physics rate would,
-    and every contact its friction force.
-
-    Bullet's own velocity motor is an infinitely stiff constraint instead; with it a wheel mounted the wrong way
-    round cancels its neighbour on the same side exactly, and the defect would leave the path unchanged.
-    """
-    joints = range(WHEELS)
+def drive(client: int, contacts: SlipContacts, target_rates: list[float], substeps: int) -> None:
+    """Step the physics ``substeps`` times with the wheel motors holding ``target_rates`` (rad/s), each within its
+    torque limit, and every contact's friction applied before each physics step."""
+    contacts.set_targets(target_rates)
     for _ in range(substeps):
-        states = p.getJointStates(robot, joints, physicsClientId=client)
-        torques = [min(max_torque, max(-max_torque, gain * (t - s[1]))) for t, s in zip(target_rates, states)]
-        p.setJointMotorControlArray(robot, joints, p.TORQUE_CONTROL, forces=torques, physicsClientId=client)
-        friction.apply(torques)
+        contacts.apply()
         p.stepSimulation(physicsClientId=client)
 
 
@@ -92,12 +83,10 @@ class Simulator:
         p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0, physicsClientId=c)
         self.ground = build_arena(c, cfg)
         self.robot = build_robot(c, cfg.start_x, cfg.start_y, cfg.start_yaw)
-        self.friction = SlipFriction(c, self.robot, WHEELS, wheel=Surface(
+        self.contacts = SlipContacts(c, self.robot, WHEELS, wheel=Surface(
             cfg.wheel_roughness * cfg.surface_roughness, cfg.wheel_slip + cfg.surface_slip), body=Surface(
-            cfg.surface_roughness ** 2, 2 * cfg.surface_slip), dt=cfg.physics_dt)
-        # pybullet gives new joints a stiff default velocity motor; switch it off, `servo` replaces it.
-        p.setJointMotorControlArray(self.robot, self._joints, p.VELOCITY_CONTROL, forces=self._zeros,
-                                    physicsClientId=c)
+            cfg.surface_roughness ** 2, 2 * cfg.surface_slip), dt=cfg.physics_dt, max_torque=cfg.max_torque)
+        self.contacts.set_targets(self._zeros)
         self.noise = ColouredNoise(WHEELS, cfg.noise_strength, cfg.noise_tau, np.random.default_rng(seed))
         self.step_count = 0
         return self._observe(self._defect_active())
@@ -108,8 +97,7 @@ class Simulator:
         defect = self._defect_active()
         speed = self.cfg.wheel_speed
         targets = [c * speed * s for c, s in zip(cmd, self._defect_sign)] if defect else [c * speed for c in cmd]
-        servo(self.client, self.robot, targets, self.cfg.motor_gain, self.cfg.max_torque, self.cfg.substeps,
-              self.friction)
+        drive(self.client, self.contacts, targets, self.cfg.substeps)
         self.step_count += 1
         return self._observe(defect)
 
