@@ -1,5 +1,5 @@
 # The paper's experiment, paradigm m (manually predefined motor primitives, no H1).
-# As in the authors' code (reference 1.6, "manually defined steering"): the active goal's state picks the primitive
+# As in the authors' code (docs/experiment.md, "The other paradigms"): the active goal's state picks the primitive
 # directly (goal left -> left, in front -> straight, right -> right), which is the greedy choice under the diagonal
 # prior with learning off. `learning: true` would Q-learn over the primitives instead, with the schedule of p.
 # A ROS 2 parameters file: the graph's nodes read it with --params-file, the batch runner reads the same file.

@@ -1,4 +1,4 @@
-"""The homeokinetic controller of the paper (LpzRobots' InvertNChannelController family; reference 1.3, 3.1).
+"""The homeokinetic controller of the paper (LpzRobots' InvertNChannelController family; docs/experiment.md, H1).
 
     y = tanh(C x + h)                       controller
     x_hat = A y_{t-1}                       forward model, prediction error xi = x_t - x_hat

@@ -1,4 +1,4 @@
-"""Sox: the later standard homeokinetic controller of LpzRobots (reference section 3.4), fully coupled.
+"""Sox: the later standard homeokinetic controller of LpzRobots (LpzRobots' selforg/controller/sox.cpp), fully coupled.
 
     y = tanh(C (x + creativity v_avg) + h)                     controller
     xi = x_t - (A y_{t-1} + b + S x_{t-1})                      forward model with a sensor branch S and bias b

@@ -1,7 +1,7 @@
 """H2: the goal-directed controller. Imports no rclpy.
 
 Every control step it follows the goal task (reach -> next goal, counting per test phase). Every ``tick_steps``
-steps after the H1-only phase it runs one Q-learning tick (reference 1.4): all goals' tables learn from the shared
+steps after the H1-only phase it runs one Q-learning tick (docs/experiment.md, H2): all goals' tables learn from the shared
 last action, the active goal's table picks the next one. What an action does depends on the paradigm:
 
     p  the action is a vector b for the pre-/post-processing of H1 (the paper's framework)
@@ -55,7 +55,7 @@ class H2Config:
     steering_full_angle: float = param(45.0, "paradigm s: goal angle in degrees from which steering is full",
                                        lo=0.0, hi=180.0, lo_open=True)
     learning: bool = param(True, "learn; false tests the loaded (or prior) tables greedily throughout")
-    # The schedule of the run (reference 1.5), in s of simulated time.
+    # The schedule of the run (docs/experiment.md, Timing), in s of simulated time.
     h1_only_end: float = param(60.0, "end of the H1-only phase in s", lo=0.0)
     constant_end: float = param(360.0, "end of learning at the constant rate in s", lo=0.0)
     decay_end: float = param(660.0, "end of the linear decay in s; frozen and greedy after it", lo=0.0)

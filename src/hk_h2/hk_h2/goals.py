@@ -1,4 +1,4 @@
-"""The goal task: goals in serial order, reached within a radius, and the angle H2 steers by (reference 1.4)."""
+"""The goal task: goals in serial order, reached within a radius, and the angle H2 steers by (docs/experiment.md, H2)."""
 from __future__ import annotations
 
 import math
@@ -23,8 +23,8 @@ def motion_angle(forward: float, right: float, wheel0: float) -> float:
     """Angle in degrees between the direction of motion and the goal, in (-180, 180]; negative = left.
 
     The direction of motion is forward or backward by the sign of wheel 0's velocity. For a goal behind the
-    direction of motion the reference maps a0 <= 0 to -180 - a0; we map a0 < 0 so that a goal straight behind is
-    +180, inside the range the reference itself states.
+    direction of motion the authors' code maps a0 <= 0 to -180 - a0; we map a0 < 0 so that a goal straight
+    behind is +180, inside the range that code itself states.
     """
     s_f = sign(forward)
     if forward == 0.0:

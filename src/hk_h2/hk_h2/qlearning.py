@@ -1,4 +1,4 @@
-"""Tabular one-step Q-learning with a greedy policy and uniform exploration (reference 1.4), and the Q-table file.
+"""Tabular one-step Q-learning with a greedy policy and uniform exploration (docs/experiment.md, H2), and the Q-table file.
 
 File format (JSON, never pickle): ``{"format": "hk_h2.qtables", "version": 1, "states": [...], "actions": [...],
 "tables": [{"goal": 0, "q": [[...]], "visits": [[...]]}, ...]}``. One table per goal; ``q`` is states x actions of

@@ -1,4 +1,4 @@
-"""The time schedule of one run (reference 1.5), in seconds of simulated time.
+"""The time schedule of one run (docs/experiment.md, Timing), in seconds of simulated time.
 
     [0, h1_only_end)            H1 alone, b = 1, no Q-learning
     [h1_only_end, constant_end) Q-learning at the full rate and exploration

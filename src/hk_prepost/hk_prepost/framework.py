@@ -4,7 +4,7 @@
     x^C_j = x^R_j / b_{map(j)}     pre-processing; sensors tied to one motor share its b
 
 It sits between robot and controller the way an LpzRobots wiring does, so it wraps any controller of the
-hk_h1 interface. Timing (reference 1.3, 1.8): within one step the sensors are divided by the b in force before
+hk_h1 interface. Timing (docs/experiment.md, H1): within one step the sensors are divided by the b in force before
 the step; a b requested during the step takes effect for that step's motor command.
 """
 from __future__ import annotations
@@ -58,7 +58,7 @@ def postprocess(y_controller, b: np.ndarray) -> np.ndarray:
 
 
 class PrePost:
-    """The factors b with the reference timing: ``request`` a new b at any time; ``pre`` uses the b in force,
+    """The factors b with the authors' timing: ``request`` a new b at any time; ``pre`` uses the b in force,
     ``post`` puts a requested b in force, then scales."""
 
     def __init__(self, motors: int, sensor_map: Sequence[int] | None = None, b=None):
