@@ -156,3 +156,19 @@ def test_diagonal_shortcut_equals_the_general_solution():
     fast = time_loop_gradient(A, C, h, x_t, x_d, y_d, diagonal=True)
     assert fast[0] == pytest.approx(general[0], rel=1e-12)
     assert np.allclose(fast[2], general[2], rtol=1e-12, atol=1e-15)
+
+
+def test_finite_differences_stay_within_each_independent_channel():
+    """A huge error on one wheel must not shift the other wheels' updates, not even by round-off (the authors run
+    four separate controllers)."""
+    def updates(x0):
+        ctl = controller(4, seed=2, buffersize=1, gradient="finite_difference")
+        ctl.A[:] = np.diag([0.5, 0.4, 0.6, 0.3])
+        ctl.C[:] = np.diag([0.8, 0.7, 0.9, 0.6])
+        ctl.step([0.3, 0.3, -0.2, 0.1])
+        c = ctl.C.copy()
+        ctl.step([x0, 0.25, -0.25, 0.15])
+        return ctl.C - c
+    calm, stuck = updates(0.25), updates(40.0)        # wheel 0 calm, or with a huge prediction error
+    assert np.array_equal(np.diag(calm)[1:], np.diag(stuck)[1:])
+    assert np.diag(calm)[0] != np.diag(stuck)[0]

@@ -65,6 +65,17 @@ def time_loop_error(A, C, h, x_t, x_d, y_d, diagonal: bool = False) -> float:
     return float(v @ v)
 
 
+def channel_errors(A, C, h, x_t, x_d, y_d) -> np.ndarray:
+    """Each independent channel's own E_i = (xi_i / L_ii)^2 (diagonal A and C), without summing them."""
+    a, c = np.diagonal(A), np.diagonal(C)
+    xi = x_t - a * y_d
+    _, g1, _ = tanh_derivs(c * x_d + h)
+    L = a * g1 * c
+    if not np.all(L):
+        raise np.linalg.LinAlgError("singular L")
+    return (xi / L) ** 2
+
+
 def time_loop_gradient(A, C, h, x_t, x_d, y_d, diagonal: bool = False):
     """E and its exact gradients dE/dC and dE/dh.
 
@@ -157,19 +168,28 @@ class Homeokinetic(Controller):
         self.E, self.xi = E, xi
 
     def _finite_difference(self, E, x_t, x_d, y_d):
-        """The authors' rule: forward differences of E over every free entry of C and over h."""
-        delta = self.config.delta
+        """The authors' rule: forward differences of E over every free entry of C and over h. With independent
+        channels each channel's entries are differenced on that channel's own error, as in the authors' four
+        separate controllers: one channel's large E then cannot leak round-off into another's update."""
+        delta, cfg = self.config.delta, self.config
+        if not cfg.coupled:
+            e = channel_errors(self.A, self.C, self.h, x_t, x_d, y_d)
+            grad_c = np.diag((channel_errors(self.A, self.C + delta * np.eye(self.motors), self.h, x_t, x_d, y_d)
+                              - e) / delta)
+            grad_h = (channel_errors(self.A, self.C, self.h + delta, x_t, x_d, y_d) - e) / delta \
+                if cfg.bias_rule != "no" else np.zeros_like(self.h)
+            return grad_c, grad_h
         grad_c = np.zeros_like(self.C)
         for i, j in zip(*np.nonzero(self.mask)):
             C = self.C.copy()
             C[i, j] += delta
-            grad_c[i, j] = (time_loop_error(self.A, C, self.h, x_t, x_d, y_d, not self.config.coupled) - E) / delta
+            grad_c[i, j] = (time_loop_error(self.A, C, self.h, x_t, x_d, y_d) - E) / delta
         grad_h = np.zeros_like(self.h)
-        if self.config.bias_rule != "no":
+        if cfg.bias_rule != "no":
             for i in range(self.h.size):
                 h = self.h.copy()
                 h[i] += delta
-                grad_h[i] = (time_loop_error(self.A, self.C, h, x_t, x_d, y_d, not self.config.coupled) - E) / delta
+                grad_h[i] = (time_loop_error(self.A, self.C, h, x_t, x_d, y_d) - E) / delta
         return grad_c, grad_h
 
     def state(self) -> dict:
