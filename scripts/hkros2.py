@@ -26,6 +26,8 @@ from pathlib import Path
 
 import yaml
 
+from hk_common.discovery import configure_discovery
+
 
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -45,7 +47,7 @@ class Cli:
     def __init__(self, domain_id: int, timeout: float):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
-        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        configure_discovery()
         rclpy.init(domain_id=domain_id)
         self.node = rclpy.create_node("hkros2_cli")
         self.executor = SingleThreadedExecutor()

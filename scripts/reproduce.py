@@ -27,7 +27,7 @@ import numpy as np
 import yaml
 
 from hk_h2.experiment import ExperimentConfig, load_experiment, read_trace, run_batch
-from hk_h2.qlearning import write_atomic
+from hk_common.files import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = {"h": 2.5, "p": 27.0, "m": 34.0}

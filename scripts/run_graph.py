@@ -18,6 +18,7 @@ from pathlib import Path
 from hk_common.config import ConfigError
 from hk_h2.experiment import load_experiment
 from hk_h2.goal_controller import PARADIGMS
+from hk_h2.readiness import parse_wait_for
 from hk_h2.run_video import make_video
 from hk_h2.supervisor import GraphError, Supervisor
 
@@ -46,6 +47,10 @@ def parse_args(argv=None):
     ap.add_argument("--discovery-timeout", type=float, default=30.0, help="seconds to wait for all nodes")
     ap.add_argument("--stall-timeout", type=float, default=30.0, help="lock-step: stop a run that advances no "
                     "step for this many seconds (a node hangs or a message was lost)")
+    ap.add_argument("--wait-for", action="append", default=[], metavar="PATTERN[=N]",
+                    help="lock-step: start only once N (default 1) subscribers from outside the graph have matched "
+                    "every topic matching PATTERN (e.g. '*' or 'pose=2'), so that an observer started before the "
+                    "run sees step 0; repeatable")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap.parse_args(argv)
 
@@ -62,11 +67,15 @@ def main(argv=None) -> int:
             raise ConfigError("--factor must be positive")
         if args.stall_timeout <= 0:
             raise ConfigError("--stall-timeout must be positive")
+        try:
+            wait_for = tuple(parse_wait_for(w) for w in args.wait_for)
+        except ValueError as err:
+            raise ConfigError(str(err)) from None
         run_dir = args.run_dir or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}_{cfg.paradigm}_s{cfg.seed}"
         sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
                          stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
-                         steps=args.steps, gui=args.gui, stall_timeout=args.stall_timeout)
+                         steps=args.steps, gui=args.gui, stall_timeout=args.stall_timeout, wait_for=wait_for)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

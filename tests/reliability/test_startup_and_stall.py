@@ -1,40 +1,82 @@
 """The supervisor starts a run only when no first message can be lost, and stops a run that has lost one."""
 import pytest
 
-from hk_h2.supervisor import unmatched_outputs
+from hk_common.ros import TOPICS
+from hk_h2.readiness import GraphView, parse_wait_for, problems
 
 NODES = {"hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"}
+READERS = {"wheel_velocities": ["hk_pre", "hk_h2"], "pose": ["hk_h2"], "sensors_c": ["hk_h1"], "motors_c": ["hk_post"],
+           "motor_commands": ["hk_sim"], "b": ["hk_pre", "hk_post"], "h2_status": [], "h1_state": []}
+WRITERS = {"wheel_velocities": "hk_sim", "pose": "hk_sim", "sensors_c": "hk_pre", "motors_c": "hk_h1",
+           "motor_commands": "hk_post", "b": "hk_h2", "h2_status": "hk_h2", "h1_state": "hk_h1"}
 
 
-def reports(**subscribers):
-    inputs = {"hk_sim": "motor_commands", "hk_pre": "wheel_velocities,b", "hk_h1": "sensors_c",
-              "hk_post": "motors_c,b", "hk_h2": "pose,wheel_velocities"}
-    outputs = {"hk_sim": "wheel_velocities=3,pose=2", "hk_pre": "sensors_c=2", "hk_h1": "motors_c=2,h1_state=1",
-               "hk_post": "motor_commands=2", "hk_h2": "b=3,h2_status=1"}
-    outputs.update(subscribers)
-    return {n: {"inputs": inputs[n], "subscribers": outputs[n]} for n in NODES}
+def view(diagnostics=NODES, **changes) -> GraphView:
+    """The paper's graph fully discovered and matched; every node sends diagnostics unless told otherwise."""
+    subs = {t: READERS[t] + ["hk_recorder"] for t in TOPICS}
+    reports = {n: {"subscribers": ",".join(f"{t}={len(subs[t])}" for t in TOPICS if WRITERS[t] == n)}
+               for n in diagnostics}
+    v = GraphView(nodes=NODES | {"hk_recorder"}, publishers={t: [WRITERS[t]] for t in TOPICS}, subscribers=subs,
+                  recorder_matched={t: 1 for t in TOPICS}, reports=reports, diagnostics=set(diagnostics),
+                  start_ready=True)
+    for key, value in changes.items():
+        setattr(v, key, value)
+    return v
 
 
 def test_a_fully_matched_graph_may_start():
-    assert unmatched_outputs(reports(), NODES) == []
+    assert problems(view(), NODES, "p", TOPICS) == []
 
 
 def test_an_output_short_of_a_subscriber_holds_the_start_and_is_named():
     # The simulator's writer has not yet matched the pre-processing's reader: its step 0 would be lost.
-    assert unmatched_outputs(reports(hk_sim="wheel_velocities=2,pose=2"), NODES) == [
-        "hk_sim's wheel_velocities (2 of 3)"]
+    v = view()
+    v.reports["hk_sim"]["subscribers"] = "wheel_velocities=2,pose=2"
+    assert problems(v, NODES, "p", TOPICS) == ["hk_sim's match of wheel_velocities (2 of 3 subscribers)"]
 
 
-def test_a_node_not_heard_from_holds_the_start():
-    r = reports()
-    del r["hk_h1"]
-    assert unmatched_outputs(r, NODES) == ["hk_h1 (no diagnostics yet)"]
+def test_a_node_that_sends_diagnostics_is_waited_for_and_one_that_does_not_is_not():
+    v = view()
+    del v.reports["hk_h1"]
+    assert problems(v, NODES, "p", TOPICS) == ["the diagnostics of hk_h1"]
+    # A user's minimal H1 sends none: the graph may start on the DDS graph alone.
+    assert problems(view(diagnostics=NODES - {"hk_h1"}), NODES, "p", TOPICS) == []
+
+
+def test_optional_topics_may_have_no_publisher_but_the_data_flow_may_not():
+    pubs = {t: [WRITERS[t]] for t in TOPICS if t not in ("h2_status", "h1_state")}
+    assert problems(view(diagnostics=set(), publishers=pubs), NODES, "p", TOPICS) == []
+    del pubs["motors_c"]
+    assert problems(view(diagnostics=set(), publishers=pubs), NODES, "p", TOPICS) == ["a publisher of motors_c"]
+
+
+def test_missing_nodes_readers_and_recorder_matches_are_named():
+    v = view(nodes={"hk_sim", "hk_recorder"}, start_ready=False)
+    v.subscribers["sensors_c"] = ["hk_recorder"]
+    v.recorder_matched["pose"] = 0
+    assert problems(v, NODES, "p", TOPICS) == [
+        "node hk_h1", "node hk_h2", "node hk_post", "node hk_pre", "the service hk_sim/start",
+        "a reader of sensors_c", "the recorder's match of pose (0 of 1 publishers)"]
 
 
 def test_paradigm_m_needs_only_the_nodes_it_runs():
-    r = {"hk_sim": {"inputs": "motor_commands", "subscribers": "wheel_velocities=2,pose=2"},
-         "hk_h2": {"inputs": "pose,wheel_velocities", "subscribers": "motor_commands=2,h2_status=1"}}
-    assert unmatched_outputs(r, {"hk_sim", "hk_h2"}) == []
+    subs = {"wheel_velocities": ["hk_h2", "hk_recorder"], "pose": ["hk_h2", "hk_recorder"],
+            "motor_commands": ["hk_sim", "hk_recorder"], "h2_status": ["hk_recorder"]}
+    pubs = {"wheel_velocities": ["hk_sim"], "pose": ["hk_sim"], "motor_commands": ["hk_h2"], "h2_status": ["hk_h2"]}
+    v = GraphView(nodes={"hk_sim", "hk_h2", "hk_recorder"}, publishers=pubs, subscribers=subs,
+                  recorder_matched={t: 1 for t in pubs}, start_ready=True)
+    assert problems(v, {"hk_sim", "hk_h2"}, "m", TOPICS) == []
+
+
+def test_wait_for_counts_only_subscribers_from_outside_the_graph():
+    assert parse_wait_for("*") == ("*", 1) and parse_wait_for("/pose=2") == ("pose", 2)
+    for bad in ("", "pose=x", "pose=0"):
+        with pytest.raises(ValueError):
+            parse_wait_for(bad)
+    v = view()
+    assert problems(v, NODES, "p", TOPICS, [("pose", 1)]) == ["1 outside subscriber(s) of pose (0 so far)"]
+    v.subscribers["pose"].append("my_observer")
+    assert problems(v, NODES, "p", TOPICS, [("pose", 1)]) == ["hk_sim's match of pose (2 of 3 subscribers)"]
 
 
 @pytest.mark.timeout(120)

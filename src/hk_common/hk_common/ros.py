@@ -343,7 +343,8 @@ def spin_node(node_factory: Callable[[], Node], args=None) -> int:
 
 
 def make_executor():
-    """rclpy's EventsExecutor: 10x the single-threaded executor's rate for small messages (measured on the rclpy wheels this project pins)."""
+    """rclpy's EventsExecutor: 10x the single-threaded executor's rate for small messages (measured on the rclpy
+    wheels this project pins)."""
     from rclpy.experimental import EventsExecutor
     return EventsExecutor()
 

@@ -5,12 +5,15 @@ robots, goals or ROS. The pre-/post-processing framework and every node wrap con
 """
 from __future__ import annotations
 
+import json
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
+from pathlib import Path
 
 import numpy as np
 
 from hk_common.config import ConfigError, as_dict, build, updated
+from hk_common.files import write_atomic
 
 
 class Controller(ABC):
@@ -60,3 +63,10 @@ class Controller(ABC):
         if not np.all(np.isfinite(x)):
             raise ValueError(f"{type(self).__name__}: sensor values must be finite, got {x.tolist()}")
         return x
+
+
+def save_state(path: str | Path, controller: Controller) -> None:
+    """The controller's ``state()`` as JSON, every number exact (JSON floats round-trip), written atomically."""
+    doc = {"controller": type(controller).__name__,
+           "state": {key: np.asarray(value).tolist() for key, value in controller.state().items()}}
+    write_atomic(Path(path), json.dumps(doc, indent=1))

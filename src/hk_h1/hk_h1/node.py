@@ -1,4 +1,5 @@
-"""ROS 2 node of H1: x^C (sensors_c) -> y^C (motors_c), with the controller's state on h1_state.
+"""ROS 2 node of H1: x^C (sensors_c) -> y^C (motors_c), with the controller's state on h1_state and, at
+shutdown, in h1_state_out.
 
 The `controller` parameter (fixed at start) picks the core from hk_h1.controllers: the paper's homeokinetic
 controller by default, or sox or dep; the node declares that controller's parameters. h1_state carries the
@@ -11,6 +12,7 @@ import numpy as np
 from hk_common.ros import HkNode, make_join, spin_node
 from hk_common.seeding import derive_rng
 
+from .controller import save_state
 from .controllers import CONTROLLERS, controller_class
 
 
@@ -19,8 +21,9 @@ class H1Node(HkNode):
         super().__init__("hk_h1", lambda extra: controller_class(extra["controller"]).Config, extra={
             "state_period": (10, "publish h1_state every this many steps (0: never)",
                              lambda v: None if v >= 0 else "must not be negative"),
-            "controller": ("homeokinetic", f"the controller this node runs: {', '.join(CONTROLLERS)}")},
-            fixed=("controller", *{k for cls in CONTROLLERS.values() for k in cls.FIXED}), **kwargs)
+            "controller": ("homeokinetic", f"the controller this node runs: {', '.join(CONTROLLERS)}"),
+            "h1_state_out": ("", "where to save the controller's state at shutdown (empty: not saved)")},
+            fixed=("controller", "h1_state_out", *{k for cls in CONTROLLERS.values() for k in cls.FIXED}), **kwargs)
         cls = CONTROLLERS[self.extra["controller"]]
         self.controller = cls(4, 4, derive_rng(self.extra["seed"], "h1"), self.config)
         self.pub_motors = self.publisher("motors_c")
@@ -38,6 +41,10 @@ class H1Node(HkNode):
         if period > 0 and step % period == 0:
             state = self.controller.state()
             self.pub_state.send(step, [state["E"], *np.diag(state["C"]), *np.diag(state["A"])])
+
+    def close(self) -> None:
+        if self.extra["h1_state_out"]:
+            save_state(self.extra["h1_state_out"], self.controller)
 
 
 NODE = H1Node  # what a composed graph (hk_h2.container) instantiates

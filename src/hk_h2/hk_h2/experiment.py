@@ -27,7 +27,9 @@ import numpy as np
 import yaml
 
 from hk_common.config import ConfigError, as_dict, build
+from hk_common.files import write_atomic
 from hk_common.seeding import derive_rng, derive_seed
+from hk_h1.controller import save_state
 from hk_h1.controllers import CONTROLLERS, controller_class
 from hk_h1.homeokinetic import HomeokineticConfig
 from hk_prepost.config import PrePostConfig
@@ -36,8 +38,8 @@ from hk_sim.config import SimConfig
 from hk_sim.world import Simulator
 
 from .goal_controller import Decision, GoalController, H2Config
+from .qlearning import load_tables, save_tables
 from .schedule import Schedule
-from .qlearning import load_tables, save_tables, write_atomic
 
 # Section (node name) -> the core configuration it holds (hk_h1: of the default controller, or of the one
 # its 'controller' key names).
@@ -46,7 +48,8 @@ SECTIONS = {"hk_sim": SimConfig, "hk_pre": PrePostConfig, "hk_h1": HomeokineticC
 # Parameters the nodes have beyond their core configuration; the batch runner reads the ones it needs.
 _COMMON = {"seed", "stepping", "use_sim_time"}
 NODE_KEYS = {"hk_sim": _COMMON | {"realtime_factor", "gui", "max_steps"}, "hk_pre": _COMMON, "hk_post": _COMMON,
-             "hk_h1": _COMMON | {"state_period", "controller"}, "hk_h2": _COMMON | {"control_dt", "q_table_in", "q_table_out"}}
+             "hk_h1": _COMMON | {"state_period", "controller", "h1_state_out"},
+             "hk_h2": _COMMON | {"control_dt", "q_table_in", "q_table_out"}}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -250,14 +253,15 @@ def run_batch(cfg: ExperimentConfig, run_dir: Path | None = None,
         trace = np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
         summary = summarize(cfg, trace, run.h2, time.perf_counter() - t0, complete)
         if run_dir is not None:
-            write_run_dir(Path(run_dir), cfg, trace, summary, run.h2.tables)
+            write_run_dir(Path(run_dir), cfg, trace, summary, run.h2.tables,
+                          h1=run.framework.controller if run.framework else None)
     return summary
 
 
 def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summary: dict,
-                  tables: list | None, write_config: bool = True) -> None:
-    """config.yaml (every parameter), trajectory.csv (exact doubles), q_tables.json, trace.png, and last
-    summary.json; each file is complete or absent, never half-written."""
+                  tables: list | None, write_config: bool = True, h1=None) -> None:
+    """config.yaml (every parameter), trajectory.csv (exact doubles), q_tables.json, h1_state.json (H1's
+    controller ``h1``), trace.png, and last summary.json; each file is complete or absent, never half-written."""
     from hk_sim.trace import plot_traces
     run_dir.mkdir(parents=True, exist_ok=True)
     if write_config:
@@ -267,6 +271,8 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
     tmp.replace(run_dir / "trajectory.csv")
     if tables is not None:
         save_tables(run_dir / "q_tables.json", tables)
+    if h1 is not None:
+        save_state(run_dir / "h1_state.json", h1)
     a, b = Schedule(cfg.h2, cfg.sim.control_dt).windows["normal"]
     xy = trace[a:b, 2:4] if len(trace) > a else trace[:, 2:4]
     plot_traces(run_dir / "trace.png", cfg.sim, [(f"paradigm {cfg.paradigm}, seed {cfg.seed}: normal test, "

@@ -1,8 +1,8 @@
 """H2: the goal-directed controller. Imports no rclpy.
 
 Every control step it follows the goal task (reach -> next goal, counting per test phase). Every ``tick_steps``
-steps after the H1-only phase it runs one Q-learning tick (docs/experiment.md, H2): all goals' tables learn from the shared
-last action, the active goal's table picks the next one. What an action does depends on the paradigm:
+steps after the H1-only phase it runs one Q-learning tick (docs/experiment.md, H2): all goals' tables learn from
+the shared last action, the active goal's table picks the next one. What an action does depends on the paradigm:
 
     p  the action is a vector b for the pre-/post-processing of H1 (the paper's framework)
     m  the action is a fixed motor primitive sent to the wheels directly (no H1)
@@ -19,8 +19,9 @@ import numpy as np
 from hk_common.config import ConfigError, param, updated
 from hk_sim.config import PAPER_GOALS
 
-from .goals import GoalSequence, angle_reward, angle_state, goal_in_robot_frame, motion_angle
+from .goals import angle_reward, angle_state, goal_in_robot_frame, motion_angle
 from .qlearning import QTable
+from .referee import GoalReferee
 from .schedule import SCHEDULE_KEYS, Schedule, check_schedule
 
 PAPER_B_ACTIONS = (0.5, 1.0, 0.5, 1.0,   1.0, 1.0, 1.0, 1.0,   1.0, 0.5, 1.0, 0.5)
@@ -84,15 +85,14 @@ class GoalController:
     def __init__(self, cfg: H2Config, dt: float, rng: np.random.Generator, tables: list[QTable] | None = None):
         self.cfg, self.dt, self.rng = cfg, dt, rng
         self.schedule = Schedule(cfg, dt)
-        self.task = GoalSequence(cfg.goals, cfg.reach_radius)
+        self.referee = GoalReferee(cfg, dt)
+        self.task, self.reached = self.referee.task, self.referee.reached
         n = len(self.task.goals)
         if tables is not None and len(tables) != n:
             raise ConfigError(f"{len(tables)} Q-tables given for {n} goals")
         self.tables = tables or [QTable(prior=cfg.q_prior) for _ in range(n)]
         self.b_actions = np.reshape(cfg.b_actions, (3, 4))
         self.motor_actions = np.reshape(cfg.motor_actions, (3, 4))
-        self.goal_since = 0
-        self.reached = {"normal": 0, "defect": 0, "other": 0}
         self.alpha = np.zeros(n)
         self.old_alpha = np.zeros(n)
         self.old_state: np.ndarray | None = None
@@ -101,7 +101,6 @@ class GoalController:
         self.reward = 0.0
         self.rate, self.explore = 0.0, 0.0
         self.last_step = -1
-        self.distance = float("nan")
         self.b_rule = np.ones(4)
 
     def set_params(self, changes) -> None:
@@ -110,14 +109,14 @@ class GoalController:
         if fixed:
             raise ConfigError(f"H2: {', '.join(sorted(fixed))} can only be set at start")
         self.cfg = updated(self.cfg, changes, "H2")
-        self.task.reach_radius = self.cfg.reach_radius
+        self.referee.configure(self.cfg)
 
     # -- one control step ----------------------------------------------------------------------------------------
     def step(self, step: int, pose, wheel) -> Decision:
         if step <= self.last_step:
             raise ValueError(f"H2: control step {step} after step {self.last_step}: steps must increase")
         self.last_step = step
-        self._follow_goals(step, pose)
+        self.referee.follow(step, pose)
         cfg, sched = self.cfg, self.schedule
         tick = cfg.paradigm != "h" and step >= sched.start and (step - sched.start) % cfg.tick_steps == 0
         if tick:
@@ -129,17 +128,6 @@ class GoalController:
             return Decision(self.b_rule.copy(), None, tick)
         b = np.ones(4) if self.action is None else self.b_actions[self.action]
         return Decision(b.copy(), None, tick)
-
-    def _follow_goals(self, step: int, pose) -> None:
-        forced = (self.schedule.training(step)
-                  and (step - self.goal_since) * self.dt >= self.cfg.training_goal_period)
-        self.distance = self.task.distance(pose)
-        if self.distance < self.task.reach_radius:
-            self.reached[self.schedule.window(step) or "other"] += 1
-        elif not forced:
-            return
-        self.task.advance()
-        self.goal_since = step
 
     def _tick(self, step: int, pose, wheel0: float) -> None:
         cfg = self.cfg
@@ -170,7 +158,7 @@ class GoalController:
                 "reached_defect": self.reached["defect"], "reached_other": self.reached["other"],
                 "state": self.state, "action": -1 if self.action is None else self.action, "reward": self.reward,
                 "phase": self.schedule.phase(max(self.last_step, 0)), "learning_rate": self.rate,
-                "exploration": self.explore, "distance": self.distance}
+                "exploration": self.explore, "distance": self.referee.distance}
 
 
 def steering_b(alpha: float, min_b: float, full_angle: float) -> np.ndarray:

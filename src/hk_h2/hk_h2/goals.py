@@ -1,4 +1,5 @@
-"""The goal task: goals in serial order, reached within a radius, and the angle H2 steers by (docs/experiment.md, H2)."""
+"""The goal task: goals in serial order, reached within a radius, and the angle H2 steers by
+(docs/experiment.md, H2)."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,5 @@
-"""Tabular one-step Q-learning with a greedy policy and uniform exploration (docs/experiment.md, H2), and the Q-table file.
+"""Tabular one-step Q-learning with a greedy policy and uniform exploration (docs/experiment.md, H2), and the
+Q-table file.
 
 File format (JSON, never pickle): ``{"format": "hk_h2.qtables", "version": 1, "states": [...], "actions": [...],
 "tables": [{"goal": 0, "q": [[...]], "visits": [[...]]}, ...]}``. One table per goal; ``q`` is states x actions of
@@ -8,11 +9,11 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from hk_common.files import write_atomic
 
 FORMAT = "hk_h2.qtables"
 VERSION = 1
@@ -52,21 +53,6 @@ def save_tables(path: str | Path, tables: list[QTable]) -> None:
     doc = {"format": FORMAT, "version": VERSION, "states": list(STATE_NAMES), "actions": list(ACTION_NAMES),
            "tables": [{"goal": i, "q": t.q.tolist(), "visits": t.visits.tolist()} for i, t in enumerate(tables)]}
     write_atomic(Path(path), json.dumps(doc, indent=1))
-
-
-def write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)       # mkstemp makes 0600; give it the permissions of a normal file
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def load_tables(path: str | Path, goals: int, states: int = 3, actions: int = 3) -> list[QTable]:

@@ -2,12 +2,14 @@
 and writes the run directory. ``scripts/run_graph.py`` is its command line.
 
 Isolation: the graph gets a ROS_DOMAIN_ID of its own (given, or the first free one from 100 up, held by a lock
-file for the run) and discovery stays on localhost. Lock-step start: the supervisor waits until every node is
-discovered and the simulator's ``~/start`` service answers, then calls it.
+file for the run) and discovery stays on localhost. Lock-step start: the supervisor calls the simulator's
+``~/start`` once the DDS graph shows that no first message can be lost (hk_h2.readiness). The goals of the run are
+counted by a referee of its own from the recorded poses (hk_h2.referee), whatever the H2 node reports.
 """
 from __future__ import annotations
 
 import fcntl
+import fnmatch
 import json
 import os
 import signal
@@ -23,13 +25,17 @@ import numpy as np
 import yaml
 
 from hk_common.config import ConfigError
+from hk_common.discovery import configure_discovery
 from hk_common.ros import TOPICS, make_executor
 
 from .experiment import TRACE_COLUMNS, ExperimentConfig, window_stats, write_run_dir
 from .goal_controller import PARADIGMS
+from .node_runner import is_file_target
+from .readiness import RECORDER, SETTLE_S, GraphView, problems
+from .referee import GoalReferee
 
 STOP_GRACE_S = 4.0
-TRACE_TOPICS = ("pose", "wheel_velocities", "motor_commands", "b", "h2_status")   # what the trajectory needs
+TRACE_TOPICS = ("pose", "wheel_velocities", "motor_commands", "b")   # what the trajectory needs
 
 
 class GraphError(RuntimeError):
@@ -67,30 +73,17 @@ def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
             if not isinstance(entry.get(key, {}), dict):
                 raise ConfigError(f"{path}: node {entry['name']}: '{key}' must be a mapping")
         spec = NodeSpec(**{**entry, "paradigms": tuple(entry.get("paradigms", PARADIGMS))})
+        # A .py file or an executable is found relative to the graph description's folder.
+        here = Path(path).resolve().parent
+        if spec.module and is_file_target(spec.module):
+            spec.module = str(here / spec.module)
+        if spec.executable and "/" in spec.executable:
+            spec.executable = str(here / spec.executable)
         nodes.append(spec)
     names = [n.name for n in nodes]
     if len(set(names)) != len(names):
         raise ConfigError(f"{path}: node names must be unique, got {names}")
     return ns, nodes
-
-
-def unmatched_outputs(reports: dict[str, dict], nodes: set[str]) -> list[str]:
-    """What keeps the graph from starting, from the nodes' diagnostics: a node not heard from yet, or an output
-    that has matched fewer subscribers than the nodes reading it (plus the recorder). Empty when all is matched."""
-    if set(reports) < nodes:
-        return [f"{n} (no diagnostics yet)" for n in sorted(nodes - set(reports))]
-    readers: dict[str, int] = {}
-    for name in nodes:
-        for topic in filter(None, reports[name].get("inputs", "").split(",")):
-            readers[topic] = readers.get(topic, 0) + 1
-    out = []
-    for name in sorted(nodes):
-        for item in filter(None, reports[name].get("subscribers", "").split(",")):
-            topic, _, count = item.partition("=")
-            want = readers.get(topic, 0) + 1              # + the recorder, which takes every topic
-            if int(count) < want:
-                out.append(f"{name}'s {topic} ({count} of {want})")
-    return out
 
 
 class DomainLock:
@@ -128,23 +121,31 @@ class Supervisor:
     def __init__(self, cfg: ExperimentConfig, run_dir: Path, graph: Path, composed: bool = False,
                  stepping: str = "lockstep", realtime_factor: float = 1.0, domain_id: int | None = None,
                  discovery_timeout: float = 30.0, progress: Callable[[str], None] | None = None,
-                 steps: int | None = None, gui: bool = False, stall_timeout: float = 30.0):
+                 steps: int | None = None, gui: bool = False, stall_timeout: float = 30.0,
+                 wait_for: tuple[tuple[str, int], ...] = ()):
         self.cfg, self.run_dir = cfg, Path(run_dir)
         self.steps = cfg.steps if steps is None else min(steps, cfg.steps)
         self.gui = gui
         self.namespace, specs = load_graph(graph)
+        self.graph_dir = Path(graph).resolve().parent     # on the node processes' Python path
         self.nodes = [n for n in specs if cfg.paradigm in n.paradigms]
         if composed and any(n.executable for n in self.nodes):
             raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
         self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
         self.domain_id, self.discovery_timeout = domain_id, discovery_timeout
+        self.wait_for = wait_for        # (topic pattern, outside subscribers) pairs to wait for before the start
+        for pattern, _ in wait_for:
+            if not any(fnmatch.fnmatchcase(t, pattern) for t in TOPICS):
+                raise ConfigError(f"--wait-for {pattern!r} matches no topic of the graph ({', '.join(TOPICS)})")
         self.progress = progress or (lambda line: None)
         self.procs: dict[str, subprocess.Popen] = {}
         self.rows: dict[int, dict] = {}
         self.newest = -1                # the highest step seen on any topic of the trajectory
         # Lock-step: a run that advances no step for this long has lost a message (or a node hangs): stop it.
         self.stall_timeout = stall_timeout
-        self.status = None
+        # The goals are counted by a referee of the supervisor's own, from the poses (whatever H2 says of itself).
+        self.referee = GoalReferee(cfg.h2, cfg.sim.control_dt)
+        self.refereed = 0               # the next step whose pose the referee awaits
         self.killed_hard = False
         self.started = self.ended = None
         self.rss_mb = {}
@@ -162,7 +163,7 @@ class Supervisor:
     def run(self) -> dict:
         lock = DomainLock(self.domain_id)
         os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
-        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        configure_discovery()
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "logs").mkdir(exist_ok=True)
         params = self.write_params()
@@ -181,7 +182,7 @@ class Supervisor:
         try:
             self.start_processes(params)
             self.write_graph_info(lock.domain_id)
-            recorder = Recorder(self.namespace, self.run_dir / "bag", self.on_message, self.cfg.paradigm)
+            recorder = Recorder(self.namespace, self.run_dir / "bag", self.on_message)
             executor = make_executor()
             executor.add_node(recorder.node)
             self.wait_and_start(recorder.node, executor, recorder)
@@ -205,6 +206,8 @@ class Supervisor:
         doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor,
                                                     gui=self.gui)
         doc["/**/hk_h2"]["ros__parameters"]["q_table_out"] = str((self.run_dir / "q_tables.json").resolve())
+        if self.cfg.paradigm != "m":
+            doc["/**/hk_h1"]["ros__parameters"]["h1_state_out"] = str((self.run_dir / "h1_state.json").resolve())
         path = self.run_dir / "config.yaml"
         path.write_text(yaml.safe_dump(doc, sort_keys=False))
         return path
@@ -226,7 +229,7 @@ class Supervisor:
             self.launch("container", [sys.executable, "-m", "hk_h2.container", str(spec_file)])
             return
         for n in self.nodes:
-            cmd = [sys.executable, "-m", n.module] if n.module else [n.executable]
+            cmd = [sys.executable, "-m", "hk_h2.node_runner", n.module] if n.module else [n.executable]
             self.launch(n.name, cmd + self.node_args(n, params))
 
     def write_graph_info(self, domain_id: int) -> None:
@@ -237,17 +240,22 @@ class Supervisor:
 
     def launch(self, name: str, cmd: list[str]) -> None:
         log = open(self.run_dir / "logs" / f"{name}.log", "w")
-        self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                            start_new_session=True, env=os.environ.copy(),
-                                            preexec_fn=_die_with_parent)
-        log.close()
+        env = os.environ.copy()
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(self.graph_dir), env.get("PYTHONPATH")]))
+        try:
+            self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                                start_new_session=True, env=env, preexec_fn=_die_with_parent)
+        except OSError as err:          # an executable that is missing or not executable
+            raise GraphError(f"cannot start node '{name}' ({' '.join(cmd[:1])}): {err.strerror}") from None
+        finally:
+            log.close()
 
     def check_processes(self) -> None:
         for name, proc in self.procs.items():
             code = proc.poll()
             if code is not None:
-                raise GraphError(f"node '{name}' died (exit code {code}); its last log lines:\n"
-                                 + self.log_tail(name))
+                tail = self.log_tail(name)
+                raise GraphError(f"node '{name}' {exit_cause(code, tail)}; its last log lines:\n{tail}")
 
     def log_tail(self, name: str, lines: int = 12) -> str:
         try:
@@ -256,10 +264,23 @@ class Supervisor:
             return "  (no log)"
         return "\n".join("  " + line for line in text[-lines:]) or "  (empty log)"
 
+    def graph_view(self, node, recorder, reports: dict, client) -> GraphView:
+        """The graph as this supervisor's participant sees it now (see hk_h2.readiness)."""
+        ns = self.namespace
+        view = GraphView(nodes={n for n, space in node.get_node_names_and_namespaces() if space == ns},
+                         reports=reports, start_ready=client.service_is_ready())
+        for t in TOPICS:
+            full = f"{ns}/{t}"
+            view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)]
+            view.subscribers[t] = [i.node_name for i in node.get_subscriptions_info_by_topic(full)]
+            view.recorder_matched[t] = recorder.matched_publishers(t)
+        view.diagnostics = {i.node_name for i in node.get_publishers_info_by_topic("/diagnostics")
+                            if i.node_namespace == ns}
+        return view
+
     def wait_and_start(self, node, executor, recorder) -> None:
-        """Start the simulator once every node is up and every output of every node has matched all of its
-        subscribers (from the nodes' /diagnostics): a first message sent earlier would be lost, and lock-step
-        would wait for it forever."""
+        """Start the simulator once the DDS graph says that no first message can be lost (hk_h2.readiness):
+        lock-step would wait for a lost one forever."""
         from diagnostic_msgs.msg import DiagnosticArray
         from std_srvs.srv import Trigger
         expected = {n.name for n in self.nodes}
@@ -273,22 +294,24 @@ class Supervisor:
         sub = node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 50)
         deadline = time.monotonic() + self.discovery_timeout
         client = node.create_client(Trigger, f"{self.namespace}/hk_sim/start")
-        missing, unmatched = expected, []
-        while time.monotonic() < deadline:
+        ready_since = None
+        while True:
             self.check_processes()
             self.spin(executor)
-            seen = {name for name, ns in node.get_node_names_and_namespaces() if ns == self.namespace}
-            missing = expected - seen
-            unmatched = unmatched_outputs(reports, expected)
-            if not missing and client.service_is_ready() and recorder.matched() and not unmatched:
+            view = self.graph_view(node, recorder, reports, client)
+            missing = problems(view, expected, self.cfg.paradigm, TOPICS, self.wait_for)
+            now = time.monotonic()
+            if missing:
+                ready_since = None
+            elif ready_since is None:
+                ready_since = now
+            elif now - ready_since >= SETTLE_S:
                 break
-        else:
-            what = (f"node(s) {', '.join(sorted(missing))}" if missing else
-                    "the service hk_sim/start" if not client.service_is_ready() else
-                    f"publishers of {', '.join(recorder.unmatched())}" if not recorder.matched() else
-                    f"the subscribers of {'; '.join(unmatched)}")
-            raise GraphError(f"{what} not discovered within {self.discovery_timeout:.0f} s")
+            if now > deadline:
+                raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
+                                 f"for: {'; '.join(missing) or 'the graph to settle'}")
         node.destroy_subscription(sub)
+        recorder.published = {t for t in TOPICS if view.publishers[t]}
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -345,24 +368,29 @@ class Supervisor:
         """Every message of step k that the trajectory needs has been taken in. (Messages of one step on different
         topics can arrive in any order: the command may come before the pose it was computed from.)"""
         row = self.rows.get(k)
-        needed = TRACE_TOPICS if self.cfg.paradigm != "m" else tuple(t for t in TRACE_TOPICS if t != "b")
-        return row is not None and all(t in row for t in needed)
+        return row is not None and all(t in row for t in self.needed)
+
+    @property
+    def needed(self) -> tuple[str, ...]:
+        return TRACE_TOPICS if self.cfg.paradigm != "m" else tuple(t for t in TRACE_TOPICS if t != "b")
 
     def report(self, t0: float) -> None:
-        st = self.status or [0] * len(TOPICS["h2_status"])
+        reached = self.referee.reached
         steps = max(self.newest, 0)
         sim_t = steps * self.cfg.sim.control_dt
         wall = time.perf_counter() - t0
         self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated, "
-                      f"{sim_t / max(wall, 1e-9):5.1f}x real time, goals: normal {int(st[2])}, "
-                      f"defect {int(st[3])}")
+                      f"{sim_t / max(wall, 1e-9):5.1f}x real time, goals: normal {reached['normal']}, "
+                      f"defect {reached['defect']}")
 
     def on_message(self, topic: str, data: list[float]) -> None:
         step = int(data[0])
         self.rows.setdefault(step, {})[topic] = data[1:]
         self.newest = max(self.newest, step)
-        if topic == "h2_status":
-            self.status = data
+        if topic == "pose" and step == self.refereed:     # one publisher, reliable: the poses come in step order
+            self.referee.follow(step, data[2:4])
+            self.rows[step]["goal"] = self.referee.task.active
+            self.refereed += 1
 
     def stop_processes(self) -> None:
         """SIGINT to every node (they save and exit), SIGKILL what is left after the grace time."""
@@ -386,27 +414,42 @@ class Supervisor:
         rows = []
         for k in range(self.steps):
             r = self.rows.get(k)
-            if r is None or not all(t in r for t in ("pose", "wheel_velocities", "motor_commands", "h2_status")):
+            if r is None or not all(t in r for t in (*self.needed, "goal")):
                 break
             pose, b = r["pose"], r.get("b", [1.0] * 4)
             rows.append([k, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], *r["wheel_velocities"],
-                         *r["motor_commands"], *b, r["h2_status"][0], pose[7], pose[8]])
+                         *r["motor_commands"], *b, r["goal"], pose[7], pose[8]])
         return np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
 
     def write_outputs(self, wall: float, complete: bool) -> dict:
         trace = self.trace()
-        st = self.status
+        referee = GoalReferee(self.cfg.h2, self.cfg.sim.control_dt)     # the goals of exactly the traced steps
+        for row in trace:
+            referee.follow(int(row[0]), row[2:4])
         stepping_s = (self.ended or time.perf_counter()) - self.started if self.started else 0.0
         summary = {"paradigm": self.cfg.paradigm, "seed": self.cfg.seed, "complete": complete,
                    "steps": int(len(trace)), "simulated_s": float(len(trace) * self.cfg.sim.control_dt),
                    "wall_s": wall, "stepping_s": stepping_s,
-                   "steps_per_s": len(trace) / stepping_s if stepping_s > 0 else 0.0, "rss_mb": self.rss_mb, "graph": "composed" if self.composed else "processes",
-                   "stepping": self.stepping,
-                   "goals_normal": int(st[2]) if st else 0, "goals_defect": int(st[3]) if st else 0,
-                   "goals_outside_tests": int(st[4]) if st else 0}
+                   "steps_per_s": len(trace) / stepping_s if stepping_s > 0 else 0.0, "rss_mb": self.rss_mb,
+                   "graph": "composed" if self.composed else "processes", "stepping": self.stepping,
+                   "goals_normal": referee.reached["normal"], "goals_defect": referee.reached["defect"],
+                   "goals_outside_tests": referee.reached["other"]}
         summary.update(window_stats(self.cfg, trace))
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
         return summary
+
+
+def exit_cause(code: int, log_tail: str) -> str:
+    """Why a node process ended before the run did, as far as its exit code and log tell."""
+    if "No module named" in log_tail or "cannot import node module" in log_tail:
+        return (f"could not start (exit code {code}): its module cannot be imported; modules are looked up on the "
+                f"Python path and in the folder of the graph description")
+    if code == 0:
+        return ("exited before the run ended (exit code 0): a node must spin until it is shut down; a module whose "
+                "main() returns at once, or that has neither main() nor NODE, ends like this")
+    if code < 0:
+        return f"died (killed by signal {-code})"
+    return f"died (exit code {code})"
 
 
 def _die_with_parent() -> None:
@@ -429,8 +472,7 @@ class Recorder:
     """Subscribes to every topic of the graph, writes each message to the bag and hands the decoded ones to the
     supervisor. Deep reliable queues: in lock-step nothing is lost (see ros2-on-pypi.md on depth-1 recorders)."""
 
-    def __init__(self, namespace: str, bag_dir: Path, on_message: Callable[[str, list[float]], None],
-                 paradigm: str):
+    def __init__(self, namespace: str, bag_dir: Path, on_message: Callable[[str, list[float]], None]):
         import rclpy
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
@@ -439,14 +481,15 @@ class Recorder:
         from hk_common.ros import LOCKSTEP_QOS, BadMessage, check
 
         from .bag import BagWriter
-        self.node = rclpy.create_node("hk_recorder", namespace=namespace)
-        self.paradigm = paradigm
+        self.node = rclpy.create_node(RECORDER, namespace=namespace)
         self.malformed = 0
         self.last_step: dict[str, int] = {}
         topics = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in TOPICS}
         topics["/clock"] = "rosgraph_msgs/msg/Clock"
         self.bag = BagWriter(bag_dir, topics)
         self.subs = []
+        self.topic_index = {name: i for i, name in enumerate(TOPICS)}
+        self.published: set[str] = set()            # the topics that had publishers when the run started
         for name in TOPICS:
             full = f"{namespace}/{name}"
 
@@ -465,21 +508,14 @@ class Recorder:
         self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
                                                        10, raw=True))
 
-    def expected(self) -> set[str]:
-        """The topics the graph publishes in this paradigm."""
-        return set(TOPICS) - ({"sensors_c", "motors_c", "h1_state", "b"} if self.paradigm == "m" else set())
-
-    def unmatched(self) -> list[str]:
-        """Topics the graph publishes in this paradigm whose publishers this recorder has not matched yet."""
-        expected = self.expected()
-        return sorted(t for t, sub in zip(TOPICS, self.subs) if t in expected and sub.get_publisher_count() == 0)
+    def matched_publishers(self, topic: str) -> int:
+        """How many publishers of ``topic`` (relative name) this recorder's subscription has matched."""
+        return self.subs[self.topic_index[topic]].get_publisher_count()
 
     def behind(self, step: int) -> list[str]:
-        """The per-step topics (h1_state is periodic) whose message of ``step`` has not been recorded yet."""
-        return sorted(t for t in self.expected() - {"h1_state"} if self.last_step.get(t, -1) < step)
-
-    def matched(self) -> bool:
-        return not self.unmatched()
+        """The per-step topics (h1_state is periodic) with a publisher whose message of ``step`` has not been
+        recorded yet."""
+        return sorted(t for t in self.published - {"h1_state"} if self.last_step.get(t, -1) < step)
 
     def close(self) -> None:
         self.bag.close()

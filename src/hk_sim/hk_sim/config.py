@@ -30,7 +30,8 @@ class SimConfig:
     start_y: float = param(0.0, "start position y in m")
     start_yaw: float = param(0.0, "start heading in rad (0 = facing +x)", lo=-3.2, hi=3.2)
     wheel_speed: float = param(15.0, "wheel rate in rad/s per unit command", lo=0.0, hi=1000.0, lo_open=True)
-    max_torque: float = param(1.5, "torque limit of the wheels' velocity motors in N m", lo=0.0, hi=1000.0, lo_open=True)
+    max_torque: float = param(1.5, "torque limit of the wheels' velocity motors in N m", lo=0.0, hi=1000.0,
+                              lo_open=True)
     # Contact friction as LpzRobots sets it (docs/physics.md): mu = roughness_1 * roughness_2 and
     # slip = slip_1 + slip_2 for each pair; the wheels are rubber, chassis, ground and walls the default substance.
     wheel_roughness: float = param(3.0, "roughness of the wheels (LpzRobots rubber: 3)", lo=0.0, hi=100.0)

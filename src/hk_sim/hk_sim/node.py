@@ -73,7 +73,10 @@ class SimNode(HkNode):
         except CommandError as err:
             self.reject(str(err))
             return
-        self.publish_observation()
+        # The observation after the last step feeds no step of the run: published, it would make what the other
+        # nodes learn and save depend on whether it reaches them before the stop.
+        if not self.finished():
+            self.publish_observation()
 
     def on_command(self, step: int, command) -> None:
         if self.obs is None:

@@ -1,0 +1,21 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Fast DDS participant profile of the graph's processes and of scripts/hkros2.py (hk_common.discovery sets it
+     through FASTRTPS_DEFAULT_PROFILES_FILE unless the user has set a profile file of their own).
+     A new participant announces itself 20 times at 50 ms intervals instead of 5 at 100 ms, and every second
+     afterwards instead of every 3 s, so that observers started before or beside a run discover its endpoints
+     within a fraction of a second. -->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <participant profile_name="hk_quick_discovery" is_default_profile="true">
+    <rtps>
+      <builtin>
+        <discovery_config>
+          <initialAnnouncements>
+            <count>20</count>
+            <period><sec>0</sec><nanosec>50000000</nanosec></period>
+          </initialAnnouncements>
+          <leaseAnnouncement><sec>1</sec><nanosec>0</nanosec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
+    </rtps>
+  </participant>
+</profiles>

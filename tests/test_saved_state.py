@@ -1,0 +1,40 @@
+"""Everything a run saves is the same on every repetition of the same graph run, and equals the batch cores' after
+the same steps: nothing depends on which messages happen to arrive before the stop."""
+import json
+
+import numpy as np
+import pytest
+
+from graph_helpers import ROOT, start_graph
+from hk_h1.controller import save_state
+from hk_h2.experiment import Run, load_experiment, read_trace
+from hk_h2.qlearning import save_tables
+
+STEPS = 700                     # past the H1-only minute: H2 learns, H1 learns
+TIMING = {"wall_s", "stepping_s", "steps_per_s", "rss_mb"}
+
+
+@pytest.mark.timeout(400)
+def test_four_repetitions_save_identical_files_equal_to_the_batch_cores(tmp_path):
+    runs = []
+    for k in range(4):
+        run_dir = tmp_path / f"run{k}"
+        proc = start_graph(run_dir, "--steps", str(STEPS))
+        assert proc.wait(timeout=90) == 0, proc.stderr.read()
+        runs.append(run_dir)
+    batch = Run(load_experiment(ROOT / "config" / "paper.yaml"))
+    trace = np.array([batch.step() for _ in range(STEPS)])
+    batch.close()
+    save_tables(tmp_path / "q_tables.json", batch.h2.tables)
+    save_state(tmp_path / "h1_state.json", batch.framework.controller)
+    for name in ("q_tables.json", "h1_state.json"):
+        want = (tmp_path / name).read_text()
+        for run_dir in runs:
+            assert (run_dir / name).read_text() == want, f"{run_dir.name}/{name} differs from the batch cores'"
+    for run_dir in runs:
+        assert np.array_equal(read_trace(run_dir / "trajectory.csv"), trace)
+    summaries = [{k: v for k, v in json.loads((d / "summary.json").read_text()).items() if k not in TIMING}
+                 for d in runs]
+    assert all(s == summaries[0] for s in summaries) and summaries[0]["steps"] == STEPS
+    visits = json.loads((runs[0] / "q_tables.json").read_text())["tables"][0]["visits"]
+    assert sum(map(sum, visits)) > 0                  # the tables did learn in these steps

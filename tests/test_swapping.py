@@ -1,0 +1,101 @@
+"""Swapping a node is one line of the graph description: a user's nodes written from docs/swapping.md alone
+(rclpy and std_msgs, none of the project's helpers) run in the graph, as files, modules or executables."""
+import json
+import shutil
+import stat
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from graph_helpers import ROOT, start_graph
+from hk_h2.experiment import read_trace
+
+FOREIGN = Path(__file__).parent / "foreign"
+pytestmark = pytest.mark.timeout(240)
+
+
+def graph_with(tmp_path: Path, name: str, **entry) -> Path:
+    """A copy of config/graph.yaml in tmp_path whose node ``name`` is replaced by ``entry``, with the user's node
+    files beside it."""
+    doc = yaml.safe_load((ROOT / "config" / "graph.yaml").read_text())
+    for node in doc["nodes"]:
+        if node["name"] == name:
+            node.clear()
+            node.update(name=name, **entry)
+    for f in FOREIGN.glob("*.py"):
+        shutil.copy(f, tmp_path / f.name)
+    path = tmp_path / "graph.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def run(tmp_path: Path, graph: Path, steps: int, *args: str) -> np.ndarray:
+    run_dir = tmp_path / ("run" + "".join(a.strip("-") for a in args))
+    proc = start_graph(run_dir, "--graph", str(graph), "--steps", str(steps), *args)
+    assert proc.wait(timeout=180) == 0, proc.stderr.read()
+    return read_trace(run_dir / "trajectory.csv")
+
+
+def check_tanh_h1(trace: np.ndarray) -> None:
+    """y^R_k = b_k tanh(0.8 x^R_k / b_{k-1}): the user's H1 inside the paper's pre-/post-processing."""
+    wheel, cmd, b = trace[:, 8:12], trace[:, 12:16], trace[:, 16:20]
+    b_before = np.vstack([np.ones(4), b[:-1]])
+    assert np.allclose(cmd, b * np.tanh(0.8 * wheel / b_before), rtol=0, atol=1e-12)
+    assert np.ptp(b) > 0                                      # H2 did change b in these steps
+
+
+def test_the_minimal_h1_is_the_one_the_docs_show():
+    docs = (ROOT / "docs" / "swapping.md").read_text()
+    code = (FOREIGN / "tanh_h1.py").read_text().split("\n", 1)[1]
+    assert code in docs
+
+
+def test_a_users_h1_from_a_file_runs_in_lockstep_and_composed_alike(tmp_path):
+    graph = graph_with(tmp_path, "hk_h1", module="tanh_h1.py", paradigms=["p", "h", "s"])
+    steps = 700                                               # past the first minute: H2 changes b
+    processes, composed = run(tmp_path, graph, steps), run(tmp_path, graph, steps, "--composed")
+    assert len(processes) == steps and np.array_equal(processes, composed)
+    check_tanh_h1(processes)
+
+
+def test_a_users_h2_without_status_is_refereed_by_the_supervisor(tmp_path):
+    sys.path.insert(0, str(FOREIGN))
+    try:
+        from steer_h2 import steer
+    finally:
+        sys.path.pop(0)
+    graph = graph_with(tmp_path, "hk_h2", module="steer_h2")      # a module name, found beside the graph file
+    for args in ((), ("--composed",)):
+        trace = run(tmp_path, graph, 300, *args)
+        assert len(trace) == 300
+        want = np.array([steer(x, y, yaw) for x, y, yaw in trace[:, 2:5]])
+        assert np.array_equal(trace[:, 16:20], want)
+        summary = json.loads((tmp_path / ("run" + "".join(a.strip("-") for a in args)) / "summary.json").read_text())
+        assert summary["complete"] and summary["steps"] == 300
+        # The rule drives to goal 0: the referee switches to goal 1 at the first pose within the reach radius.
+        reached = int(np.argmax(np.hypot(trace[:, 2] + 10, trace[:, 3] + 10) < 1.8))
+        assert reached > 0 and np.all(trace[:reached, 20] == 0) and trace[reached, 20] == 1
+        assert summary["goals_outside_tests"] >= 1
+
+
+def test_a_users_h1_as_an_executable(tmp_path):
+    exe = tmp_path / "my_h1"
+    exe.write_text(f"#!{sys.executable}\n" + (FOREIGN / "tanh_h1.py").read_text())
+    exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
+    graph = graph_with(tmp_path, "hk_h1", executable="./my_h1", paradigms=["p", "h", "s"])
+    check_tanh_h1(run(tmp_path, graph, 700))
+
+
+@pytest.mark.parametrize("module, cause", [
+    ("returns_at_once.py", "exited before the run ended (exit code 0): a node must spin until it is shut down"),
+    ("no_such_module_here", "its module cannot be imported"),
+])
+def test_a_node_that_ends_early_is_named_with_the_likely_cause(tmp_path, module, cause):
+    graph = graph_with(tmp_path, "hk_h1", module=module, paradigms=["p", "h", "s"])
+    proc = start_graph(tmp_path / "run", "--graph", str(graph), "--steps", "100")
+    assert proc.wait(timeout=60) == 1
+    err = proc.stderr.read()
+    assert "node 'hk_h1'" in err and cause in err, err
