@@ -2,7 +2,7 @@
 PYTHON ?= python3.11
 VENV := .venv
 PY := $(VENV)/bin/python
-PACKAGES := hk_common hk_sim hk_h1 hk_prepost hk_h2
+PACKAGES := hk_common hk_sim hk_h1 hk_prepost hk_h2 hk_bringup
 STAMP := $(VENV)/.installed
 
 .PHONY: setup run test bench reproduce clean
@@ -21,6 +21,7 @@ run: setup
 	$(PY) scripts/run_graph.py
 
 test: setup
+	$(VENV)/bin/ruff check .
 	$(PY) -m pytest -q tests
 
 bench: setup

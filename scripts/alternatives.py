@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hk_h2.experiment import load_experiment, run_batch
+from hk_bringup.batch import run_batch
+from hk_bringup.params import load_experiment
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {"p (paper: Q-learning over b, homeokinetic H1)": "paper.yaml", "H1 = Sox": "sox.yaml",
@@ -42,7 +43,7 @@ def main(argv=None) -> int:
     with open(tmp, "w", newline="") as f:
         csv.writer(f).writerows([("variant", "seed", "goals_normal", "goals_defect"), *rows])
     tmp.replace(args.out)
-    print(f"| variant | seeds | goals, normal test | goals, defective test |\n|---|---|---|---|")
+    print("| variant | seeds | goals, normal test | goals, defective test |\n|---|---|---|---|")
     for name in VARIANTS:
         mine = [r for r in rows if r[0] == name]
         normal, defect = (np.array([r[k] for r in mine]) for k in (2, 3))

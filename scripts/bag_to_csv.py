@@ -11,8 +11,8 @@ import csv
 import sys
 from pathlib import Path
 
-from hk_common.ros import TOPICS
-from hk_h2.bag import BagError, read_arrays
+from hk_bringup.bag import BagError, read_arrays
+from hk_common.topics import TOPICS
 
 
 def export(bag_dir: Path, out: Path, recover: bool = False) -> dict[str, int]:

@@ -120,7 +120,9 @@ def graph(args) -> dict:
     recording every topic), and the memory of the whole graph; the same configuration and number of steps."""
     import subprocess
     import tempfile
-    from hk_h2.experiment import Run, load_experiment
+
+    from hk_bringup.batch import Run
+    from hk_bringup.params import load_experiment
     root = Path(__file__).resolve().parents[1]
     cfg = load_experiment(root / "config" / "paper.yaml")
     steps = args.graph_steps

@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
+from hk_bringup.bag import BagError, read_arrays
+from hk_bringup.params import load_experiment
 from hk_common.config import ConfigError
-from hk_common.ros import TOPICS
-from hk_h2.bag import BagError, read_arrays
-from hk_h2.experiment import load_experiment
+from hk_common.topics import TOPICS
 from hk_sim.trace import plot_traces, plt
 
 

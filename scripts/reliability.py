@@ -27,8 +27,10 @@ from pathlib import Path
 import numpy as np
 import psutil
 
-from hk_h2.bag import read_bag
-from hk_h2.experiment import Run, load_experiment, read_trace, run_batch
+from hk_bringup.bag import read_bag
+from hk_bringup.batch import Run, run_batch
+from hk_bringup.params import load_experiment
+from hk_bringup.results import read_trace
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "paper.yaml"
@@ -101,7 +103,7 @@ def soak_batch(cfg, runs: int = 3) -> dict:
 
 
 def soak_graph(cfg, runs: int = 3) -> dict:
-    from hk_h2.supervisor import Supervisor
+    from hk_bringup.supervisor import Supervisor
     me = psutil.Process()
     results, rss, traces = [], [], []
     with tempfile.TemporaryDirectory() as tmp:
@@ -134,7 +136,7 @@ def main(argv=None) -> int:
             print(f"trial {i + 1}: {r['signal']} after {r['after_s']:.1f} s at step {r['steps']}: exit in "
                   f"{r['exit_s']:.2f} s, {r['bag_messages']} messages recorded: "
                   f"{'ok' if r['ok'] else '; '.join(r['problems'])}", flush=True)
-    print(f"\n| check | figure |\n|---|---|")
+    print("\n| check | figure |\n|---|---|")
     if rows:
         print(f"| interruptions (SIGINT/SIGTERM at random moments) | {sum(r['ok'] for r in rows)} of {len(rows)} "
               f"clean: exit 130 within {max(r['exit_s'] for r in rows):.1f} s, no process or shared-memory file "

@@ -10,8 +10,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from hk_bringup.video import make_video
 from hk_common.config import ConfigError
-from hk_h2.run_video import make_video
 
 
 def main(argv=None) -> int:

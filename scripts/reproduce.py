@@ -26,7 +26,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from hk_h2.experiment import ExperimentConfig, load_experiment, read_trace, run_batch
+from hk_bringup.batch import run_batch
+from hk_bringup.params import ExperimentConfig, load_experiment
+from hk_bringup.results import read_trace
 from hk_common.files import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]

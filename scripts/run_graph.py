@@ -15,12 +15,12 @@ import sys
 import time
 from pathlib import Path
 
+from hk_bringup.params import load_experiment
+from hk_bringup.readiness import parse_wait_for
+from hk_bringup.supervisor import GraphError, Supervisor
+from hk_bringup.video import make_video
 from hk_common.config import ConfigError
-from hk_h2.experiment import load_experiment
 from hk_h2.goal_controller import PARADIGMS
-from hk_h2.readiness import parse_wait_for
-from hk_h2.run_video import make_video
-from hk_h2.supervisor import GraphError, Supervisor
 
 ROOT = Path(__file__).resolve().parents[1]
 

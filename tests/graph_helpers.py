@@ -98,7 +98,7 @@ class Probe:
     def listen(self, topic: str) -> None:
         from std_msgs.msg import Float64MultiArray
 
-        from hk_common.ros import LOCKSTEP_QOS
+        from hk_common.node import LOCKSTEP_QOS
 
         def cb(msg, topic=topic):
             self.messages.setdefault(topic, []).append(msg)

@@ -3,11 +3,13 @@ import numpy as np
 import pytest
 
 from graph_helpers import ROOT, start_graph
+from hk_bringup.batch import Run
+from hk_bringup.params import load_experiment
+from hk_bringup.results import read_trace
 from hk_common.config import ConfigError
 from hk_h1.controllers import CONTROLLERS
 from hk_h1.dep import Dep
 from hk_h1.sox import Sox
-from hk_h2.experiment import Run, load_experiment, read_trace
 from hk_h2.goal_controller import GoalController, H2Config, steering_b
 
 
@@ -111,8 +113,8 @@ def test_each_alternative_runs_in_the_graph_exactly_as_in_the_batch_runner(tmp_p
 def test_a_run_renders_to_a_video_with_one_frame_per_half_second(tmp_path):
     import imageio_ffmpeg
 
-    from hk_h2.experiment import write_run_dir
-    from hk_h2.run_video import make_video
+    from hk_bringup.results import write_run_dir
+    from hk_bringup.video import make_video
     cfg = load_experiment(ROOT / "config" / "paper.yaml")
     run = Run(cfg)
     trace = np.array([run.step() for _ in range(100)])

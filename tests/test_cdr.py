@@ -6,7 +6,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from hk_common import cdr
-from hk_common.ros import TOPICS, BadMessage, check
+from hk_common.topics import TOPICS, BadMessage, check
 
 
 @pytest.mark.parametrize("topic", sorted(TOPICS))

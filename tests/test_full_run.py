@@ -2,7 +2,8 @@
 import pytest
 
 from graph_helpers import ROOT
-from hk_h2.experiment import load_experiment, run_batch
+from hk_bringup.batch import run_batch
+from hk_bringup.params import load_experiment
 
 pytestmark = pytest.mark.timeout(600)
 

@@ -6,12 +6,14 @@ import time
 
 import numpy as np
 import pytest
+import yaml
 
-from hk_common.ros import TOPICS
-from hk_h2.bag import read_bag
-from hk_h2.experiment import Run, load_experiment, read_trace
-from graph_helpers import (ROOT, Probe, alive, interrupt, running_graph, start_graph, wait_for_step,
-                           wait_graph_info)
+from graph_helpers import ROOT, Probe, alive, interrupt, start_graph, wait_for_step, wait_graph_info
+from hk_bringup.bag import read_arrays, read_bag
+from hk_bringup.batch import Run
+from hk_bringup.params import load_experiment
+from hk_bringup.results import read_trace
+from hk_common.topics import TOPICS
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -145,3 +147,16 @@ def test_two_graphs_side_by_side_do_not_see_each_other(tmp_path):
     # Crosstalk would double or mix messages; each run is exactly what one graph alone gives.
     assert np.array_equal(read_trace(a / "trajectory.csv"), read_trace(b / "trajectory.csv"))
     assert len(read_trace(a / "trajectory.csv")) == 300
+
+
+def test_a_node_only_parameter_of_the_file_reaches_the_run_and_the_node(tmp_path):
+    """`state_period` is hk_h1's own parameter, not part of any core configuration: it must not be dropped."""
+    config = tmp_path / "params.yaml"
+    config.write_text((ROOT / "config" / "paper.yaml").read_text()
+                      + "/**/hk_h1:\n  ros__parameters:\n    state_period: 5\n")
+    proc = start_graph(tmp_path / "run", "--config", str(config), "--steps", "40")
+    assert proc.wait(timeout=90) == 0, proc.stderr.read()
+    assert yaml.safe_load((tmp_path / "run" / "config.yaml").read_text())["/**/hk_h1"]["ros__parameters"][
+        "state_period"] == 5
+    arrays, _ = read_arrays(tmp_path / "run" / "bag", {"h1_state": TOPICS["h1_state"]})
+    assert [int(d[0]) for _, d in arrays["h1_state"]] == list(range(0, 40, 5))

@@ -7,9 +7,9 @@ import pytest
 
 from hk_common.config import ConfigError, build
 from hk_h2.goal_controller import GoalController, H2Config
-from hk_h2.goals import angle_reward, angle_state, goal_in_robot_frame, motion_angle, sign
 from hk_h2.qlearning import QTable, QTableError, load_tables, save_tables
 from hk_h2.schedule import Schedule
+from hk_h2.task import angle_reward, angle_state, goal_in_robot_frame, motion_angle, sign
 
 
 def test_goal_vector_in_the_robot_frame():

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from graph_helpers import ROOT, start_graph
-from hk_h2.experiment import read_trace
+from hk_bringup.results import read_trace
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -58,8 +58,8 @@ def test_a_parameter_changed_during_a_realtime_run_takes_effect_at_once_and_is_r
     from rcl_interfaces.srv import SetParameters
 
     from graph_helpers import Probe, wait_for_step, wait_graph_info
-    from hk_common.ros import TOPICS
-    from hk_h2.bag import read_arrays
+    from hk_bringup.bag import read_arrays
+    from hk_common.topics import TOPICS
 
     proc = start_graph(tmp_path, "--realtime", "--factor", "20", "--steps", "1400")
     info = wait_graph_info(tmp_path, proc)

@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 from graph_helpers import ROOT, start_graph
+from hk_bringup.batch import Run
+from hk_bringup.params import load_experiment
+from hk_bringup.results import read_trace
 from hk_h1.controller import save_state
-from hk_h2.experiment import Run, load_experiment, read_trace
 from hk_h2.qlearning import save_tables
 
 STEPS = 700                     # past the H1-only minute: H2 learns, H1 learns

@@ -11,7 +11,8 @@ import pytest
 import yaml
 
 from graph_helpers import ROOT, start_graph
-from hk_h2.experiment import read_trace
+from hk_bringup.params import load_experiment
+from hk_bringup.results import goals_reached, read_trace
 
 FOREIGN = Path(__file__).parent / "foreign"
 pytestmark = pytest.mark.timeout(240)
@@ -79,6 +80,20 @@ def test_a_users_h2_without_status_is_refereed_by_the_supervisor(tmp_path):
         reached = int(np.argmax(np.hypot(trace[:, 2] + 10, trace[:, 3] + 10) < 1.8))
         assert reached > 0 and np.all(trace[:reached, 20] == 0) and trace[reached, 20] == 1
         assert summary["goals_outside_tests"] >= 1
+
+
+def test_an_h2_that_claims_false_goals_does_not_change_the_score(tmp_path):
+    from hk_bringup.bag import read_arrays
+    from hk_common.topics import TOPICS
+    graph = graph_with(tmp_path, "hk_h2", module="steer_h2", params={"boast": True})
+    trace = run(tmp_path, graph, 300)
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    arrays, _ = read_arrays(tmp_path / "run" / "bag", {"h2_status": TOPICS["h2_status"]})
+    assert len(arrays["h2_status"]) == 300 and all(d[2] == 999.0 for _, d in arrays["h2_status"])
+    # The score is the referee's, from the poses: goal 0 reached (outside the tests, which 30 s do not reach).
+    assert goals_reached(load_experiment(ROOT / "config" / "paper.yaml"), trace) == {
+        "normal": summary["goals_normal"], "defect": summary["goals_defect"], "other": summary["goals_outside_tests"]}
+    assert (summary["goals_normal"], summary["goals_defect"]) == (0, 0) and summary["goals_outside_tests"] >= 1
 
 
 def test_a_users_h1_as_an_executable(tmp_path):

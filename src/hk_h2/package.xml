@@ -3,22 +3,14 @@
 <package format="3">
   <name>hk_h2</name>
   <version>0.1.0</version>
-  <description>Goal-directed Q-learning over the pre/post-processing factors b, the goal task and the baselines</description>
+  <description>H2: goal-directed Q-learning over the pre/post-processing factors b, the goal task and its referee, the schedule</description>
   <maintainer email="maintainers@homeokinesis-ros.org">homeokinesis-ros maintainers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>hk_common</exec_depend>
-  <exec_depend>hk_h1</exec_depend>
-  <exec_depend>hk_prepost</exec_depend>
-  <exec_depend>hk_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <exec_depend>std_srvs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <exec_depend>python3-psutil</exec_depend>
-  <!-- mcap (the recording format) comes from PyPI: see requirements.txt -->
 
   <test_depend>python3-pytest</test_depend>
 

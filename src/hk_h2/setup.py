@@ -14,7 +14,7 @@ setup(
     zip_safe=True,
     maintainer='homeokinesis-ros maintainers',
     maintainer_email='maintainers@homeokinesis-ros.org',
-    description='Goal-directed Q-learning over the pre/post-processing factors b, the goal task and the baselines',
+    description='H2: goal-directed Q-learning over the pre/post-processing factors b, the goal task and its referee',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

@@ -5,7 +5,7 @@ import sys
 import pytest
 
 from graph_helpers import ROOT
-from hk_h2.bag import BagError, read_bag
+from hk_bringup.bag import BagError, read_bag
 
 CASES = [
     ("/**/hk_sim:\n  ros__parameters:\n    defect_time: 1300\n", "defect_time.*1300.0"),        # int for float
@@ -15,6 +15,7 @@ CASES = [
     ("/**/hk_sim: [1, 2\n", "malformed YAML"),
     ("/**/hk_nope:\n  ros__parameters: {}\n", "unknown node"),
     ("/**:\n  ros__parameters:\n    seed: -4\n", "seed"),
+    ("/**/hk_h2:\n  ros__parameters:\n    goals: [-8.0, -8.0, 8.0, 8.0]\n", "goals' differ"),
 ]
 
 
@@ -42,7 +43,7 @@ def test_a_corrupt_bag_is_refused(tmp_path):
 
 
 def test_a_bag_cut_short_is_refused_unless_recovered_up_to_its_last_whole_chunk(tmp_path):
-    from hk_h2.bag import BagWriter
+    from hk_bringup.bag import BagWriter
     writer = BagWriter(tmp_path / "whole", {"/hk/b": "std_msgs/msg/Float64MultiArray"})
     for k in range(20000):
         writer.write("/hk/b", k.to_bytes(8, "little") * 8, log_ns=k)

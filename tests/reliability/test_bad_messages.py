@@ -8,9 +8,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64MultiArray
 
 from graph_helpers import running_graph, wait_for_step
-from hk_common.ros import LOCKSTEP_QOS, TOPICS
-from hk_h2.bag import read_arrays
-from hk_h2.experiment import read_trace
+from hk_bringup.bag import read_arrays, read_bag
+from hk_bringup.results import read_trace
+from hk_common.node import LOCKSTEP_QOS
+from hk_common.topics import TOPICS
 
 pytestmark = pytest.mark.timeout(240)
 INPUTS = ("wheel_velocities", "pose", "sensors_c", "motors_c", "motor_commands", "b")
@@ -31,6 +32,21 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
         while min(pub.get_subscription_count() for pub in pubs.values()) < 2 and time.monotonic() < deadline:
             probe.spin(0.1)
         assert min(pub.get_subscription_count() for pub in pubs.values()) >= 2, "publishers never matched"
+        # ... and each node's readers have matched them too (DDS matches each side on its own): a node counts a
+        # foreign publisher on an input only once its reader has matched it, and drops data from unmatched writers.
+        inputs = {"hk_sim": {"motor_commands"}, "hk_pre": {"wheel_velocities", "b"}, "hk_h1": {"sensors_c"},
+                  "hk_post": {"motors_c", "b"}, "hk_h2": {"pose", "wheel_velocities"}}
+        reports = {}
+        probe.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: reports.update(
+            {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}), 10)
+
+        def all_matched():
+            return all(set(reports.get(f"/hk/{n}", {}).get("foreign_topics", "").split(",")) == topics
+                       for n, topics in inputs.items())
+        deadline = time.monotonic() + 20.0
+        while not all_matched() and time.monotonic() < deadline:
+            probe.spin(0.1)
+        assert all_matched(), f"the nodes' readers never matched the foreign publishers: {reports}"
         sent = 0
         for _ in range(5):
             for topic, pub in pubs.items():
@@ -43,16 +59,8 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
         assert proc.poll() is None, "the supervisor stopped"
         assert all(os.path.exists(f"/proc/{pid}") for pid in info["pids"].values())
         # Every node counts what it refused, and names the topics where a foreign publisher (ours) appeared.
-        reports = {}
-        probe.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: reports.update(
-            {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}), 10)
-        deadline = time.monotonic() + 10.0
-        while len(reports) < 5 and time.monotonic() < deadline:
-            probe.spin(0.2)
         probe.spin(1.5)                                   # a report from after the last message
     assert set(reports) == {f"/hk/{n}" for n in ("hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2")}
-    inputs = {"hk_sim": {"motor_commands"}, "hk_pre": {"wheel_velocities", "b"}, "hk_h1": {"sensors_c"},
-              "hk_post": {"motors_c", "b"}, "hk_h2": {"pose", "wheel_velocities"}}
     for node, topics in inputs.items():
         r = reports[f"/hk/{node}"]
         per_topic = sum(len(malformed(t)) for t in topics)
@@ -69,4 +77,13 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
     logs = {p.stem: p.read_text() for p in (tmp_path / "logs").glob("*.log")}
     for node in ("hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"):
         assert "rejected" in logs[node], f"{node} did not report the bad messages"
+    # The recording keeps everything that was on the wire, the refused messages too: on each input topic the bag
+    # holds the graph's one message per step plus every malformed one sent there.
+    per_topic = {t: 0 for t in INPUTS}
+    for topic, _, _ in read_bag(tmp_path / "bag"):
+        if topic.removeprefix("/hk/") in per_topic:
+            per_topic[topic.removeprefix("/hk/")] += 1
+    steps = len(trace)
+    for topic in INPUTS:                             # (the interrupted last step may have begun on some topics)
+        assert 0 <= per_topic[topic] - 5 * len(malformed(topic)) - steps <= 2, (topic, per_topic[topic], steps)
     assert sent == 5 * sum(len(malformed(t)) for t in INPUTS)

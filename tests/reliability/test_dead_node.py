@@ -7,8 +7,8 @@ import time
 import pytest
 
 from graph_helpers import alive, running_graph
-from hk_h2.bag import read_bag
-from hk_h2.experiment import read_trace
+from hk_bringup.bag import read_bag
+from hk_bringup.results import read_trace
 
 pytestmark = pytest.mark.timeout(240)
 

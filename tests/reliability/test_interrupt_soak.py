@@ -3,10 +3,10 @@
 import signal
 
 import pytest
+from reliability import interruption_trial, soak_batch, soak_graph
 
 from graph_helpers import ROOT
-from hk_h2.experiment import load_experiment
-from reliability import interruption_trial, soak_batch, soak_graph
+from hk_bringup.params import load_experiment
 
 pytestmark = pytest.mark.timeout(300)
 SHORT = {"h2": {"h1_only_end": 10.0, "constant_end": 30.0, "decay_end": 40.0, "test_normal_start": 40.0,

@@ -20,32 +20,34 @@ def value(kind: int, v) -> ParameterValue:
     return ParameterValue(type=kind, **{field: v})
 
 
-def invalid_change(rng, desc, current: ParameterValue) -> ParameterValue:
-    """A value that must be refused: the wrong type, out of the declared range, a non-positive b, or any change of
-    a read-only parameter."""
+def invalid_change(rng, desc, current: ParameterValue) -> tuple[str, ParameterValue]:
+    """(kind, value) of a change that must be refused: the wrong type, out of the declared range, a non-positive b,
+    or any change of a read-only parameter."""
     kind = desc.type
     options = []
     if desc.read_only:
-        options.append(lambda: current)            # even the same value: read-only
+        options.append(("read-only", lambda: current))            # even the same value: read-only
     wrong = {ParameterType.PARAMETER_STRING: value(ParameterType.PARAMETER_DOUBLE, 1.5),
              ParameterType.PARAMETER_BOOL: value(ParameterType.PARAMETER_STRING, "yes")}.get(
         kind, value(ParameterType.PARAMETER_STRING, "fast"))
-    options.append(lambda: wrong)
+    options.append(("wrong type", lambda: wrong))
     for r in desc.floating_point_range:
-        options.append(lambda r=r: value(kind, float(r.to_value + rng.uniform(0.01, 1e6))))
-        options.append(lambda r=r: value(kind, float(r.from_value - rng.uniform(0.01, 1e6))))
+        options.append(("above range", lambda r=r: value(kind, float(r.to_value + rng.uniform(0.01, 1e6)))))
+        options.append(("below range", lambda r=r: value(kind, float(r.from_value - rng.uniform(0.01, 1e6)))))
     for r in desc.integer_range:
-        options.append(lambda r=r: value(kind, int(r.to_value + rng.integers(1, 1000))))
+        options.append(("above range", lambda r=r: value(kind, int(r.to_value + rng.integers(1, 1000)))))
     if desc.name == "initial_b":                    # b <= 0
-        options.append(lambda: value(ParameterType.PARAMETER_DOUBLE_ARRAY, [1.0, -float(rng.uniform(0, 2)), 1, 1]))
+        options.append(("b <= 0", lambda: value(ParameterType.PARAMETER_DOUBLE_ARRAY,
+                                                [1.0, -float(rng.uniform(0, 2)), 1, 1])))
     if kind == ParameterType.PARAMETER_DOUBLE:
-        options.append(lambda: value(kind, float("nan")))
-    return options[rng.integers(len(options))]()
+        options.append(("nan", lambda: value(kind, float("nan"))))
+    what, make = options[rng.integers(len(options))]
+    return what, make()
 
 
 def test_random_invalid_parameters_are_refused_and_change_nothing(tmp_path):
     rng = np.random.default_rng(2026)
-    refused = 0
+    refused, tried = 0, set()
     with running_graph(tmp_path, 20) as (proc, info, probe):
         for node in NODES:
             names = probe.call(ListParameters, f"/hk/{node}/list_parameters", ListParameters.Request()).result.names
@@ -57,7 +59,8 @@ def test_random_invalid_parameters_are_refused_and_change_nothing(tmp_path):
             candidates = list(zip(descs, before))
             for _ in range(TRIALS_PER_NODE):
                 desc, current = candidates[rng.integers(len(candidates))]
-                bad = invalid_change(rng, desc, current)
+                what, bad = invalid_change(rng, desc, current)
+                tried.add(what)
                 result = probe.call(SetParameters, f"/hk/{node}/set_parameters", SetParameters.Request(
                     parameters=[Parameter(name=desc.name, value=bad)])).results[0]
                 assert not result.successful, f"{node}: {desc.name} = {bad} was accepted"
@@ -67,3 +70,5 @@ def test_random_invalid_parameters_are_refused_and_change_nothing(tmp_path):
             assert after == before, f"{node}: a refused change left a trace"
         wait_for_step(tmp_path, proc, probe, probe.last_step + 50)      # and the graph runs on
     assert refused == TRIALS_PER_NODE * len(NODES)
+    # The fuzzing reached every kind of bad change, so each of the refusals above was put to the test.
+    assert tried >= {"read-only", "wrong type", "above range", "below range", "nan"}, tried

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from hk_common.ros import HkNode, make_join, spin_node
+from hk_common.joins import make_join
+from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
+from hk_common.spin import spin_node
 
 from .controller import save_state
 from .controllers import CONTROLLERS, controller_class
@@ -47,7 +49,7 @@ class H1Node(HkNode):
             save_state(self.extra["h1_state_out"], self.controller)
 
 
-NODE = H1Node  # what a composed graph (hk_h2.container) instantiates
+NODE = H1Node  # what a composed graph (hk_bringup.container) instantiates
 
 
 def main(args=None) -> int:

@@ -17,12 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from hk_common.config import ConfigError, param, updated
-from hk_sim.config import PAPER_GOALS
+from hk_common.paper import PAPER_GOALS
 
-from .goals import angle_reward, angle_state, goal_in_robot_frame, motion_angle
 from .qlearning import QTable
-from .referee import GoalReferee
 from .schedule import SCHEDULE_KEYS, Schedule, check_schedule
+from .task import GoalReferee, angle_reward, angle_state, goal_in_robot_frame, motion_angle
 
 PAPER_B_ACTIONS = (0.5, 1.0, 0.5, 1.0,   1.0, 1.0, 1.0, 1.0,   1.0, 0.5, 1.0, 0.5)
 PAPER_MOTOR_ACTIONS = (0.3, 0.6, 0.3, 0.6,   0.6, 0.6, 0.6, 0.6,   0.6, 0.3, 0.6, 0.3)

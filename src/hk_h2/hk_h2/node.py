@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from hk_common.ros import HkNode, make_join, spin_node
+from hk_common.joins import make_join
+from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
+from hk_common.spin import spin_node
 
 from .goal_controller import GoalController, H2Config
 from .qlearning import QTableError, load_tables, save_tables
@@ -63,7 +65,7 @@ class H2Node(HkNode):
             save_tables(self.extra["q_table_out"], self.h2.tables)
 
 
-NODE = H2Node  # what a composed graph (hk_h2.container) instantiates
+NODE = H2Node  # what a composed graph (hk_bringup.container) instantiates
 
 
 def main(args=None) -> int:

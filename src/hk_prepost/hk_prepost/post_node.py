@@ -1,7 +1,7 @@
 """Post-processing node: y^R_k = b_k * y^C_k (equation 1; a b chosen during step k scales that step's command)."""
 from __future__ import annotations
 
-from hk_common.ros import spin_node
+from hk_common.spin import spin_node
 
 from .framework import postprocess
 from .stage import PrePostStage, as_array
@@ -17,7 +17,7 @@ class PostNode(PrePostStage):
         self.pub.send(step, postprocess(as_array(y_controller), b))
 
 
-NODE = PostNode  # what a composed graph (hk_h2.container) instantiates
+NODE = PostNode  # what a composed graph (hk_bringup.container) instantiates
 
 
 def main(args=None) -> int:

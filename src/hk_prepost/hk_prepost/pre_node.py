@@ -1,7 +1,7 @@
 """Pre-processing node: x^C_k = x^R_k / b_{k-1} (equation 2; the sensors of step k see the b in force before it)."""
 from __future__ import annotations
 
-from hk_common.ros import spin_node
+from hk_common.spin import spin_node
 
 from .framework import preprocess
 from .stage import PrePostStage, as_array
@@ -17,7 +17,7 @@ class PreNode(PrePostStage):
         self.pub.send(step, preprocess(as_array(x_robot), b, self.prepost.sensor_map))
 
 
-NODE = PreNode  # what a composed graph (hk_h2.container) instantiates
+NODE = PreNode  # what a composed graph (hk_bringup.container) instantiates
 
 
 def main(args=None) -> int:

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hk_common.ros import HkNode, make_join
+from hk_common.joins import make_join
+from hk_common.node import HkNode
 
 from .config import PrePostConfig
 from .framework import FactorError, check_factors

@@ -4,9 +4,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from hk_common.config import ConfigError, param
+from hk_common.paper import PAPER_GOALS
 
-# (-10,-10), (10,10), (10,-10), (-10,10): a diagonal, a side, a diagonal, a side.
-PAPER_GOALS = (-10.0, -10.0, 10.0, 10.0, 10.0, -10.0, -10.0, 10.0)
 # The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
 # centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
 PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3.0, 0.0, 10.0, 2.0, 3.0)

@@ -13,8 +13,9 @@ from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
 from hk_common.config import specs
-from hk_common.ros import HkNode, spin_node
+from hk_common.node import HkNode
 from hk_common.seeding import derive_seed
+from hk_common.spin import spin_node
 
 from .config import SimConfig
 from .world import CommandError, Simulator
@@ -106,7 +107,7 @@ class SimNode(HkNode):
         self.sim.close()
 
 
-NODE = SimNode  # what a composed graph (hk_h2.container) instantiates
+NODE = SimNode  # what a composed graph (hk_bringup.container) instantiates
 
 
 def main(args=None) -> int:

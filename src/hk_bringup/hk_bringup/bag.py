@@ -53,7 +53,7 @@ class BagWriter:
         self.directory.mkdir(parents=True, exist_ok=True)
         self._file = open(self.directory / BAG_FILE, "wb")
         self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
-        self._writer.start(profile="ros2", library="hk_h2.bag")
+        self._writer.start(profile="ros2", library="hk_bringup.bag")
         self.channels, self.counts = {}, {}
         schema_ids = {t: self._writer.register_schema(t, "ros2msg", SCHEMAS[t].encode())
                       for t in sorted(set(topics.values()))}

@@ -1,21 +1,13 @@
-"""What every node of the graph shares: topic names, message layouts, QoS, parameters from a core config, the
-lock-step pairing of inputs by step, and a clean main(). The cores never import this module.
-
-Every topic is a std_msgs/Float64MultiArray whose first entry is the control step k it belongs to; the names of
-the entries are in ``layout.dim[0].label`` (comma separated), so tools and foreign nodes can read them.
-"""
+"""The base of the graph's nodes: parameters declared from a core configuration and validated at run time,
+publishers and subscriptions of the topic table as CDR bytes, refusals counted, and /diagnostics."""
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Sequence
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
-                                SetParametersResult)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -23,49 +15,13 @@ from std_msgs.msg import Float64MultiArray, Header
 
 from . import cdr
 from .config import ConfigError, FieldSpec, specs, updated
-
-# Topic names, relative: they live in the graph's namespace (/hk by default) and can be remapped with -r.
-WHEELS = ("fl", "fr", "rl", "rr")
-TOPICS = {
-    "wheel_velocities": ("step",) + WHEELS,                        # x^R, sim -> pre, h2
-    "pose": ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "contact", "defect"),  # sim -> h2
-    "sensors_c": ("step",) + WHEELS,                               # x^C, pre -> h1
-    "motors_c": ("step",) + WHEELS,                                # y^C, h1 -> post
-    "motor_commands": ("step",) + WHEELS,                          # y^R, post (or h2 in paradigm m) -> sim
-    "b": ("step",) + tuple(f"b_{w}" for w in WHEELS),              # b, h2 -> pre, post
-    "h2_status": ("step", "active_goal", "reached_normal", "reached_defect", "reached_other", "state", "action",
-                  "reward", "phase", "learning_rate", "exploration", "distance"),
-    "h1_state": ("step", "E") + tuple(f"C_{w}" for w in WHEELS) + tuple(f"A_{w}" for w in WHEELS),
-}
+from .joins import STEPPING
+from .topics import TOPICS, BadMessage, check, label
 
 # Lock-step needs every message: reliable and keep-all, so a slow reader (a recorder, a probe) makes the writer
 # wait instead of losing samples. (Volatile: the supervisor starts the graph only once every endpoint is matched.)
 LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL,
                           durability=DurabilityPolicy.VOLATILE)
-
-
-def label(topic: str) -> str:
-    return ",".join(TOPICS[topic])
-
-
-class BadMessage(ValueError):
-    """A message that does not fit its topic's layout."""
-
-
-def check(topic: str, data) -> tuple[int, list[float]]:
-    """(step, values) of a message's data; BadMessage if its length, step or values are wrong."""
-    n = len(TOPICS[topic])
-    if len(data) != n:
-        raise BadMessage(f"{topic}: expected {n} entries ({label(topic)}), got {len(data)}")
-    if not all(math.isfinite(v) for v in data):
-        raise BadMessage(f"{topic}: non-finite entries {list(data)}")
-    step = data[0]
-    if step < 0 or step != int(step) or step > 2 ** 53:
-        raise BadMessage(f"{topic}: step {step} is not a non-negative integer")
-    values = list(data[1:])
-    if any(abs(v) > 1e12 for v in values):
-        raise BadMessage(f"{topic}: implausibly large entries {values}")
-    return int(step), values
 
 
 class TopicPublisher:
@@ -124,8 +80,8 @@ class HkNode(Node):
             self._declare(key, default, ParameterDescriptor(type=_TYPES[kind], description=text,
                                                             read_only=key in self._fixed))
         self.extra = {key: self._value(key) for key in extra}
-        for key, check in self._checks.items():          # the same rule at start as for a run-time change
-            problem = check(self.extra[key])
+        for key, rule in self._checks.items():           # the same rule at start as for a run-time change
+            problem = rule(self.extra[key])
             if problem:
                 raise SystemExit(f"{self.get_fully_qualified_name()}: '{key}' {problem}, got {self.extra[key]!r}")
         if not isinstance(config_cls, type):
@@ -242,109 +198,3 @@ class HkNode(Node):
         sub = self.create_subscription(Float64MultiArray, topic, on_raw, LOCKSTEP_QOS, raw=True)
         self._inputs.append((topic, sub))
         return sub
-
-
-class StepJoin:
-    """Pairs the inputs of one node by control step for lock-step operation.
-
-    ``offsets[i]`` says which step of input i belongs to output step k (0: the same step, -1: the previous one);
-    ``initial[i]`` stands in for steps before 0. When all inputs of the next step are there, ``emit(k, values)``
-    is called, strictly in step order. Duplicates, steps already emitted and steps far ahead are refused with a
-    reason (foreign or replayed messages are never paired with the wrong step).
-    """
-
-    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None,
-                 window: int = 1000):
-        self.offsets = list(offsets or [0] * n_inputs)
-        self.initial = list(initial or [None] * n_inputs)
-        self.emit, self.window = emit, window
-        self.pending = [dict() for _ in range(n_inputs)]
-        self.next = 0
-
-    def push(self, i: int, step: int, values) -> str | None:
-        """Add input i of ``step``; return a reason string if it was refused."""
-        target = step - self.offsets[i]      # the output step this message serves
-        if target < self.next:
-            return f"input {i}: step {step} is out of date (expecting step {self.next + self.offsets[i]})"
-        if target > self.next + self.window:
-            return f"input {i}: step {step} is too far ahead of step {self.next + self.offsets[i]}"
-        if target in self.pending[i]:
-            return f"input {i}: duplicate message for step {step}"
-        self.pending[i][target] = values
-        while True:
-            k = self.next
-            row = []
-            for j, pend in enumerate(self.pending):
-                if k + self.offsets[j] < 0:
-                    row.append(self.initial[j])
-                elif k in pend:
-                    row.append(pend[k])
-                else:
-                    return None
-            for j, pend in enumerate(self.pending):
-                pend.pop(k, None)
-            self.next = k + 1
-            self.emit(k, row)
-
-
-class LatestJoin:
-    """Real-time counterpart of StepJoin: every message on input 0 is emitted at once with the latest values of
-    the other inputs (``initial`` until one arrives)."""
-
-    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None):
-        self.latest = list(initial or [None] * n_inputs)   # offsets do not matter: the latest value is used
-        self.emit = emit
-
-    def push(self, i: int, step: int, values) -> str | None:
-        self.latest[i] = values
-        if i == 0:
-            self.emit(step, list(self.latest))
-        return None
-
-
-STEPPING = ("lockstep", "realtime")
-
-
-def make_join(stepping: str, n_inputs: int, emit, offsets=None, initial=None):
-    if stepping not in STEPPING:
-        raise ConfigError(f"'stepping' must be one of {', '.join(STEPPING)}, got {stepping!r}")
-    return (StepJoin if stepping == "lockstep" else LatestJoin)(n_inputs, emit, offsets, initial)
-
-
-def spin_nodes(factories: Sequence[Callable[[], Node]], args=None) -> int:
-    """Make the nodes, spin them on one events executor, and shut down cleanly on Ctrl-C or SIGTERM (each
-    node's ``close()`` runs, e.g. to save what it learned). A node that cannot start raises SystemExit."""
-    rclpy.init(args=args)
-    nodes = []
-    try:
-        for make in factories:
-            nodes.append(make())
-        executor = make_executor()
-        for node in nodes:
-            executor.add_node(node)
-        # rclpy 7.1's EventsExecutor.spin() never serves services (parameters, ~/start); spin_once() does.
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.5)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        for node in reversed(nodes):
-            close = getattr(node, "close", None)
-            if close:
-                close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
-
-
-def spin_node(node_factory: Callable[[], Node], args=None) -> int:
-    """main() of every node."""
-    return spin_nodes([node_factory], args)
-
-
-def make_executor():
-    """rclpy's EventsExecutor: 10x the single-threaded executor's rate for small messages (measured on the rclpy
-    wheels this project pins)."""
-    from rclpy.experimental import EventsExecutor
-    return EventsExecutor()
-

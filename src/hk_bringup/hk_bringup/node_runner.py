@@ -1,6 +1,6 @@
 """Runs one node of a graph description in a process of its own (what the supervisor starts for a `module:`).
 
-    python -m hk_h2.node_runner TARGET --ros-args ...
+    python -m hk_bringup.node_runner TARGET --ros-args ...
 
 TARGET is a dotted module name or the path of a .py file. The module's ``main()`` is called, with the ROS
 arguments in sys.argv where ``rclpy.init()`` reads them; a module without main() but with ``NODE`` (a Node class
@@ -56,7 +56,7 @@ def main(argv=None) -> int:
     if callable(getattr(module, "main", None)):
         return module.main() or 0
     if callable(getattr(module, "NODE", None)):
-        from hk_common.ros import spin_node
+        from hk_common.spin import spin_node
         return spin_node(module.NODE)
     print(f"error: {target} has neither main() nor NODE: nothing to run", file=sys.stderr)
     return 2

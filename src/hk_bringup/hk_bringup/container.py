@@ -1,6 +1,6 @@
 """A composed graph: several nodes in one process on one executor (what ``run_graph.py --composed`` starts).
 
-    python -m hk_h2.container SPEC.json
+    python -m hk_bringup.container SPEC.json
 
 SPEC.json lists ``[{"module": "hk_sim.node", "cli_args": ["--ros-args", ...]}, ...]``; each module (or .py file)
 offers ``NODE``, a Node class or factory that is made with its own ``cli_args`` (names, namespace, parameters
@@ -12,7 +12,7 @@ import functools
 import json
 import sys
 
-from hk_common.ros import spin_nodes
+from hk_common.spin import spin_nodes
 
 from .node_runner import TargetError, load_target
 

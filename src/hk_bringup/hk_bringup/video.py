@@ -5,7 +5,8 @@ from pathlib import Path
 
 from hk_sim.video import render_video
 
-from .experiment import TRACE_COLUMNS, load_experiment, read_trace
+from .params import load_experiment
+from .results import TRACE_COLUMNS, read_trace
 
 
 def make_video(run_dir: Path, out: Path, speed: float = 10.0, start: float = 0.0, end: float | None = None) -> int:

@@ -1,0 +1,80 @@
+"""The batch runner: the cores of one experiment wired in one process. Imports no rclpy.
+
+It steps exactly the dataflow of the lock-step graph: H2 sees the observation of step k and picks b_k; the
+pre-processing divides x^R_k by b_{k-1}; H1 maps x^C_k to y^C_k; the post-processing sends b_k y^C_k; the
+simulator steps. So the same seed and configuration give the same numbers in both.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from hk_common.seeding import derive_rng, derive_seed
+from hk_h1.controllers import CONTROLLERS
+from hk_h2.goal_controller import Decision, GoalController
+from hk_h2.qlearning import load_tables
+from hk_prepost.framework import Framework
+from hk_sim.world import Simulator
+
+from .params import ExperimentConfig
+from .results import TRACE_COLUMNS, summarize, write_run_dir
+
+
+class Run:
+    """The cores of one experiment, wired as the lock-step graph wires its nodes. ``step()`` advances one
+    control step and returns the trace row of that step."""
+
+    def __init__(self, cfg: ExperimentConfig):
+        self.cfg = cfg
+        self.sim = Simulator(cfg.sim)
+        tables = load_tables(cfg.q_table_in, len(cfg.h2.goals) // 2) if cfg.q_table_in else None
+        self.h2 = GoalController(cfg.h2, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"), tables)
+        self.framework = None
+        if cfg.paradigm != "m":
+            h1 = CONTROLLERS[cfg.h1_controller](4, 4, derive_rng(cfg.seed, "h1"), cfg.h1)
+            self.framework = Framework(h1, cfg.prepost.make())
+        self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
+
+    def step(self) -> list[float]:
+        obs = self.obs
+        decision: Decision = self.h2.step(obs.step, obs.pose, obs.wheel)
+        if self.framework is None:
+            command, b = decision.motors, np.ones(4)
+        else:
+            self.framework.prepost.request(decision.b)
+            command = self.framework.step(obs.wheel)
+            b = self.framework.prepost.b
+        self.obs = self.sim.step(command)
+        return [obs.step, obs.time, *obs.pose, *obs.velocity, *obs.wheel, *command, *b, self.h2.task.active,
+                float(obs.contact), float(obs.defect)]
+
+    def close(self) -> None:
+        self.sim.close()
+
+
+def run_batch(cfg: ExperimentConfig, run_dir: Path | None = None,
+              progress: Callable[[int, int, dict], None] | None = None, progress_every: int = 600) -> dict:
+    """Run the whole schedule in this process; write the run directory if given; return the summary.
+
+    Interrupted (KeyboardInterrupt), it still writes what it has, marked ``complete: false``, then re-raises.
+    """
+    t0 = time.perf_counter()
+    run = Run(cfg)
+    rows, complete = [], False
+    try:
+        for k in range(cfg.steps):
+            rows.append(run.step())
+            if progress and (k + 1) % progress_every == 0:
+                progress(k + 1, cfg.steps, run.h2.status())
+        complete = True
+    finally:
+        run.close()
+        trace = np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
+        summary = summarize(cfg, trace, time.perf_counter() - t0, complete, "batch")
+        if run_dir is not None:
+            write_run_dir(Path(run_dir), cfg, trace, summary, run.h2.tables,
+                          h1=run.framework.controller if run.framework else None)
+    return summary

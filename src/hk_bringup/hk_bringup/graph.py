@@ -1,0 +1,71 @@
+"""The graph description (config/graph.yaml): which nodes run, from which module, file or executable, with which
+remaps and parameters, in which paradigms; and the ROS arguments each node is started with. Imports no rclpy."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from hk_common.config import ConfigError
+from hk_h2.goal_controller import PARADIGMS
+
+from .node_runner import is_file_target
+
+
+@dataclass
+class NodeSpec:
+    name: str
+    module: str | None = None
+    executable: str | None = None
+    remap: dict = field(default_factory=dict)
+    params: dict = field(default_factory=dict)
+    paradigms: tuple = PARADIGMS
+
+
+def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
+    """Read a graph description (see config/graph.yaml); ConfigError names the file and the entry."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as err:
+        raise ConfigError(f"{path}: cannot read the graph description: {err}") from None
+    if not isinstance(doc, dict) or set(doc) - {"namespace", "nodes"} or not isinstance(doc.get("nodes"), list):
+        raise ConfigError(f"{path}: expected keys 'namespace' and 'nodes' (a list)")
+    ns = doc.get("namespace", "/hk")
+    if not isinstance(ns, str) or not ns.startswith("/"):
+        raise ConfigError(f"{path}: 'namespace' must be an absolute name such as /hk")
+    nodes, known = [], set(NodeSpec.__dataclass_fields__)
+    for i, entry in enumerate(doc["nodes"]):
+        if not isinstance(entry, dict) or set(entry) - known or "name" not in entry:
+            raise ConfigError(f"{path}: node {i}: keys must be among {', '.join(sorted(known))}, with a name")
+        if (entry.get("module") is None) == (entry.get("executable") is None):
+            raise ConfigError(f"{path}: node {entry['name']}: give exactly one of 'module' or 'executable'")
+        for key in ("remap", "params"):
+            if not isinstance(entry.get(key, {}), dict):
+                raise ConfigError(f"{path}: node {entry['name']}: '{key}' must be a mapping")
+        spec = NodeSpec(**{**entry, "paradigms": tuple(entry.get("paradigms", PARADIGMS))})
+        # A .py file or an executable is found relative to the graph description's folder.
+        here = Path(path).resolve().parent
+        if spec.module and is_file_target(spec.module):
+            spec.module = str(here / spec.module)
+        if spec.executable and "/" in spec.executable:
+            spec.executable = str(here / spec.executable)
+        nodes.append(spec)
+    names = [n.name for n in nodes]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"{path}: node names must be unique, got {names}")
+    return ns, nodes
+
+
+def _param_arg(key, value) -> str:
+    return f"{key}:={yaml.safe_dump(value, default_flow_style=True).strip().removesuffix('...').strip()}"
+
+
+def node_args(spec: NodeSpec, namespace: str, params: Path) -> list[str]:
+    """The ROS arguments that start ``spec`` as a node of the graph."""
+    args = ["--ros-args", "-r", f"__node:={spec.name}", "-r", f"__ns:={namespace}", "--params-file", str(params)]
+    for src, dst in spec.remap.items():
+        args += ["-r", f"{src}:={dst}"]
+    for key, value in spec.params.items():
+        args += ["-p", _param_arg(key, value)]
+    return args

@@ -1,0 +1,289 @@
+"""The graph supervisor: starts the nodes of a graph description, records every topic, watches the processes,
+and writes the run directory. ``scripts/run_graph.py`` is its command line.
+
+Isolation: the graph gets a ROS_DOMAIN_ID of its own (given, or the first free one from 100 up, held by a lock
+file for the run) and discovery stays on localhost. Lock-step start: the supervisor calls the simulator's
+``~/start`` once the DDS graph shows that no first message can be lost (hk_bringup.readiness). The goals of the
+run are counted by a referee of its own from the recorded poses (hk_h2.task.GoalReferee), whatever the H2 node
+reports.
+"""
+from __future__ import annotations
+
+import fnmatch
+import json
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from hk_common.config import ConfigError
+from hk_common.discovery import configure_discovery
+from hk_common.spin import make_executor
+from hk_common.topics import TOPICS
+from hk_h2.task import GoalReferee
+
+from .graph import load_graph, node_args
+from .params import ExperimentConfig
+from .processes import DomainLock, GraphError, NodeProcesses
+from .readiness import SETTLE_S, GraphView, problems
+from .recorder import TRACE_TOPICS, Recorder
+from .results import TRACE_COLUMNS, summarize, write_run_dir
+
+__all__ = ["GraphError", "Supervisor"]
+
+
+class Supervisor:
+    def __init__(self, cfg: ExperimentConfig, run_dir: Path, graph: Path, composed: bool = False,
+                 stepping: str = "lockstep", realtime_factor: float = 1.0, domain_id: int | None = None,
+                 discovery_timeout: float = 30.0, progress: Callable[[str], None] | None = None,
+                 steps: int | None = None, gui: bool = False, stall_timeout: float = 30.0,
+                 wait_for: tuple[tuple[str, int], ...] = ()):
+        self.cfg, self.run_dir = cfg, Path(run_dir)
+        self.steps = cfg.steps if steps is None else min(steps, cfg.steps)
+        self.gui = gui
+        self.namespace, specs = load_graph(graph)
+        graph_dir = Path(graph).resolve().parent          # on the node processes' Python path
+        self.nodes = [n for n in specs if cfg.paradigm in n.paradigms]
+        if composed and any(n.executable for n in self.nodes):
+            raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
+        self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
+        self.domain_id, self.discovery_timeout = domain_id, discovery_timeout
+        self.wait_for = wait_for        # (topic pattern, outside subscribers) pairs to wait for before the start
+        for pattern, _ in wait_for:
+            if not any(fnmatch.fnmatchcase(t, pattern) for t in TOPICS):
+                raise ConfigError(f"--wait-for {pattern!r} matches no topic of the graph ({', '.join(TOPICS)})")
+        self.progress = progress or (lambda line: None)
+        self.processes = NodeProcesses(self.run_dir / "logs", graph_dir)
+        self.rows: dict[int, dict] = {}
+        self.newest = -1                # the highest step seen on any topic of the trajectory
+        # Lock-step: a run that advances no step for this long has lost a message (or a node hangs): stop it.
+        self.stall_timeout = stall_timeout
+        # The goals are counted by a referee of the supervisor's own, from the poses (whatever H2 says of itself).
+        self.referee = GoalReferee(cfg.h2, cfg.sim.control_dt)
+        self.refereed = 0               # the next step whose pose the referee awaits
+        self.started = self.ended = None
+        self.rss_mb = {}
+
+    # -- the run -----------------------------------------------------------------------------------------------
+    def _note_signal(self, signum, frame) -> None:
+        self.stop_signal = signum
+
+    def spin(self, executor) -> None:
+        """One round of the executor; a SIGINT or SIGTERM noted meanwhile ends the run here."""
+        executor.spin_once(timeout_sec=0.05)
+        if self.stop_signal is not None:
+            raise KeyboardInterrupt
+
+    def run(self) -> dict:
+        lock = DomainLock(self.domain_id)
+        os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
+        configure_discovery()
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        (self.run_dir / "logs").mkdir(exist_ok=True)
+        params = self.write_params()
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+        rclpy.init(signal_handler_options=SignalHandlerOptions.NO)   # Ctrl-C is ours: stop the nodes first
+        # Also when started in the background (SIGINT ignored) or by a tool that sends SIGTERM. The handler only
+        # notes the signal; the loops act on it between callbacks, so an interrupt never lands inside a write of
+        # the recording and the bag is always closed whole.
+        self.stop_signal = None
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._note_signal)
+        recorder = None
+        t0 = time.perf_counter()
+        complete = False
+        try:
+            self.start_processes(params)
+            self.write_graph_info(lock.domain_id)
+            recorder = Recorder(self.namespace, self.run_dir / "bag", self.on_message)
+            executor = make_executor()
+            executor.add_node(recorder.node)
+            self.wait_and_start(recorder.node, executor, recorder)
+            self.started = time.perf_counter()
+            self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
+                          f"{', '.join(self.processes.procs)} ({'composed' if self.composed else 'one process each'})")
+            complete = self.watch(executor, recorder, t0)
+        finally:
+            self.processes.stop()
+            if recorder is not None:
+                recorder.close()
+            rclpy.try_shutdown()
+            lock.release()
+            summary = self.write_outputs(time.perf_counter() - t0, complete)
+        return summary
+
+    def write_params(self) -> Path:
+        """The complete configuration, plus what this run sets on the nodes, as the nodes' parameters file."""
+        doc = self.cfg.to_params()
+        doc["/**"]["ros__parameters"]["stepping"] = self.stepping
+        doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor,
+                                                    gui=self.gui)
+        doc["/**/hk_h2"]["ros__parameters"]["q_table_out"] = str((self.run_dir / "q_tables.json").resolve())
+        if self.cfg.paradigm != "m":
+            doc["/**/hk_h1"]["ros__parameters"]["h1_state_out"] = str((self.run_dir / "h1_state.json").resolve())
+        path = self.run_dir / "config.yaml"
+        path.write_text(yaml.safe_dump(doc, sort_keys=False))
+        return path
+
+    def start_processes(self, params: Path) -> None:
+        if self.composed:
+            spec_file = self.run_dir / "composed.json"
+            spec_file.write_text(json.dumps([{"module": n.module, "cli_args": node_args(n, self.namespace, params)}
+                                             for n in self.nodes], indent=1))
+            self.processes.launch("container", [sys.executable, "-m", "hk_bringup.container", str(spec_file)])
+            return
+        for n in self.nodes:
+            cmd = [sys.executable, "-m", "hk_bringup.node_runner", n.module] if n.module else [n.executable]
+            self.processes.launch(n.name, cmd + node_args(n, self.namespace, params))
+
+    def write_graph_info(self, domain_id: int) -> None:
+        """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
+        info = {"domain_id": domain_id, "namespace": self.namespace, "supervisor_pid": os.getpid(),
+                "pids": self.processes.pids}
+        (self.run_dir / "graph.json").write_text(json.dumps(info, indent=1))
+
+    def graph_view(self, node, recorder, reports: dict, client) -> GraphView:
+        """The graph as this supervisor's participant sees it now (see hk_bringup.readiness)."""
+        ns = self.namespace
+        view = GraphView(nodes={n for n, space in node.get_node_names_and_namespaces() if space == ns},
+                         reports=reports, start_ready=client.service_is_ready())
+        for t in TOPICS:
+            full = f"{ns}/{t}"
+            view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)]
+            view.subscribers[t] = [i.node_name for i in node.get_subscriptions_info_by_topic(full)]
+            view.recorder_matched[t] = recorder.matched_publishers(t)
+        view.diagnostics = {i.node_name for i in node.get_publishers_info_by_topic("/diagnostics")
+                            if i.node_namespace == ns}
+        return view
+
+    def wait_and_start(self, node, executor, recorder) -> None:
+        """Start the simulator once the DDS graph says that no first message can be lost (hk_bringup.readiness):
+        lock-step would wait for a lost one forever."""
+        from diagnostic_msgs.msg import DiagnosticArray
+        from std_srvs.srv import Trigger
+        expected = {n.name for n in self.nodes}
+        reports: dict[str, dict] = {}
+
+        def on_diagnostics(msg):
+            for st in msg.status:
+                ns, _, name = st.name.rpartition("/")
+                if ns == self.namespace:
+                    reports[name] = {kv.key: kv.value for kv in st.values}
+        sub = node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 50)
+        deadline = time.monotonic() + self.discovery_timeout
+        client = node.create_client(Trigger, f"{self.namespace}/hk_sim/start")
+        ready_since = None
+        while True:
+            self.processes.check()
+            self.spin(executor)
+            view = self.graph_view(node, recorder, reports, client)
+            missing = problems(view, expected, self.cfg.paradigm, TOPICS, self.wait_for)
+            now = time.monotonic()
+            if missing:
+                ready_since = None
+            elif ready_since is None:
+                ready_since = now
+            elif now - ready_since >= SETTLE_S:
+                break
+            if now > deadline:
+                raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
+                                 f"for: {'; '.join(missing) or 'the graph to settle'}")
+        node.destroy_subscription(sub)
+        recorder.published = {t for t in TOPICS if view.publishers[t]}
+        future = client.call_async(Trigger.Request())
+        while not future.done():
+            if time.monotonic() > deadline + 10:
+                raise GraphError("hk_sim did not answer its start request")
+            self.processes.check()
+            self.spin(executor)
+        if not future.result().success:
+            raise GraphError(f"hk_sim refused to start: {future.result().message}")
+
+    def watch(self, executor, recorder, t0: float) -> bool:
+        last_step = self.steps - 1
+        next_report = next_check = time.monotonic() + 2.0
+        last_pose_at = None
+        progress, progress_at = -1, time.monotonic()
+        while not self.row_complete(last_step):
+            self.spin(executor)
+            if self.newest != progress:
+                progress, progress_at = self.newest, time.monotonic()
+            elif self.stepping == "lockstep" and time.monotonic() - progress_at > self.stall_timeout:
+                raise GraphError(f"no progress for {self.stall_timeout:g} s at step {progress}: a node hangs or a "
+                                 f"message of that step never arrived; see the nodes' logs and /diagnostics")
+            if self.stepping == "realtime" and "pose" in self.rows.get(last_step + 1, self.rows.get(last_step, {})):
+                # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
+                last_pose_at = last_pose_at or time.monotonic()
+                if time.monotonic() - last_pose_at > 1.0:
+                    break
+            now = time.monotonic()
+            if now >= next_check:            # a dead node is noticed within half a second
+                self.processes.check()
+                next_check = now + 0.5
+            if now >= next_report:
+                next_report = now + 2.0
+                self.report(t0)
+        # Topics arrive in any order: let the recording catch up on the last step's other messages too.
+        deadline = time.monotonic() + 2.0
+        while self.stepping == "lockstep" and recorder.behind(last_step) and time.monotonic() < deadline:
+            self.spin(executor)
+        self.ended = time.perf_counter()
+        import psutil
+        self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
+        return True
+
+    def row_complete(self, k: int) -> bool:
+        """Every message of step k that the trajectory needs has been taken in. (Messages of one step on different
+        topics can arrive in any order: the command may come before the pose it was computed from.)"""
+        row = self.rows.get(k)
+        return row is not None and all(t in row for t in self.needed)
+
+    @property
+    def needed(self) -> tuple[str, ...]:
+        return TRACE_TOPICS if self.cfg.paradigm != "m" else tuple(t for t in TRACE_TOPICS if t != "b")
+
+    def report(self, t0: float) -> None:
+        reached = self.referee.reached
+        steps = max(self.newest, 0)
+        sim_t = steps * self.cfg.sim.control_dt
+        wall = time.perf_counter() - t0
+        self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated, "
+                      f"{sim_t / max(wall, 1e-9):5.1f}x real time, goals: normal {reached['normal']}, "
+                      f"defect {reached['defect']}")
+
+    def on_message(self, topic: str, data: list[float]) -> None:
+        step = int(data[0])
+        self.rows.setdefault(step, {})[topic] = data[1:]
+        self.newest = max(self.newest, step)
+        if topic == "pose" and step == self.refereed:     # one publisher, reliable: the poses come in step order
+            self.referee.follow(step, data[2:4])
+            self.rows[step]["goal"] = self.referee.task.active
+            self.refereed += 1
+
+    # -- outputs -----------------------------------------------------------------------------------------------
+    def trace(self) -> np.ndarray:
+        """The trajectory in the batch runner's columns, for every step whose row is complete."""
+        rows = []
+        for k in range(self.steps):
+            r = self.rows.get(k)
+            if r is None or not all(t in r for t in (*self.needed, "goal")):
+                break
+            pose, b = r["pose"], r.get("b", [1.0] * 4)
+            rows.append([k, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], *r["wheel_velocities"],
+                         *r["motor_commands"], *b, r["goal"], pose[7], pose[8]])
+        return np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
+
+    def write_outputs(self, wall: float, complete: bool) -> dict:
+        trace = self.trace()
+        stepping_s = (self.ended or time.perf_counter()) - self.started if self.started else 0.0
+        summary = summarize(self.cfg, trace, wall, complete, "composed" if self.composed else "processes",
+                            stepping_s=stepping_s, steps_per_s=len(trace) / stepping_s if stepping_s > 0 else 0.0,
+                            rss_mb=self.rss_mb, stepping=self.stepping)
+        write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
+        return summary

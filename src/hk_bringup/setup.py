@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = 'hk_bringup'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='homeokinesis-ros maintainers',
+    maintainer_email='maintainers@homeokinesis-ros.org',
+    description='Starts and runs the homeokinesis graph, and the batch runner of the same cores',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'container = hk_bringup.container:main',
+        ],
+    },
+)

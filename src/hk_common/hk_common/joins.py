@@ -1,0 +1,73 @@
+"""The lock-step (and real-time) pairing of a node's inputs by control step. Imports no rclpy."""
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from .config import ConfigError
+
+
+class StepJoin:
+    """Pairs the inputs of one node by control step for lock-step operation.
+
+    ``offsets[i]`` says which step of input i belongs to output step k (0: the same step, -1: the previous one);
+    ``initial[i]`` stands in for steps before 0. When all inputs of the next step are there, ``emit(k, values)``
+    is called, strictly in step order. Duplicates, steps already emitted and steps far ahead are refused with a
+    reason (foreign or replayed messages are never paired with the wrong step).
+    """
+
+    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None,
+                 window: int = 1000):
+        self.offsets = list(offsets or [0] * n_inputs)
+        self.initial = list(initial or [None] * n_inputs)
+        self.emit, self.window = emit, window
+        self.pending = [dict() for _ in range(n_inputs)]
+        self.next = 0
+
+    def push(self, i: int, step: int, values) -> str | None:
+        """Add input i of ``step``; return a reason string if it was refused."""
+        target = step - self.offsets[i]      # the output step this message serves
+        if target < self.next:
+            return f"input {i}: step {step} is out of date (expecting step {self.next + self.offsets[i]})"
+        if target > self.next + self.window:
+            return f"input {i}: step {step} is too far ahead of step {self.next + self.offsets[i]}"
+        if target in self.pending[i]:
+            return f"input {i}: duplicate message for step {step}"
+        self.pending[i][target] = values
+        while True:
+            k = self.next
+            row = []
+            for j, pend in enumerate(self.pending):
+                if k + self.offsets[j] < 0:
+                    row.append(self.initial[j])
+                elif k in pend:
+                    row.append(pend[k])
+                else:
+                    return None
+            for j, pend in enumerate(self.pending):
+                pend.pop(k, None)
+            self.next = k + 1
+            self.emit(k, row)
+
+
+class LatestJoin:
+    """Real-time counterpart of StepJoin: every message on input 0 is emitted at once with the latest values of
+    the other inputs (``initial`` until one arrives)."""
+
+    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None):
+        self.latest = list(initial or [None] * n_inputs)   # offsets do not matter: the latest value is used
+        self.emit = emit
+
+    def push(self, i: int, step: int, values) -> str | None:
+        self.latest[i] = values
+        if i == 0:
+            self.emit(step, list(self.latest))
+        return None
+
+
+STEPPING = ("lockstep", "realtime")
+
+
+def make_join(stepping: str, n_inputs: int, emit, offsets=None, initial=None):
+    if stepping not in STEPPING:
+        raise ConfigError(f"'stepping' must be one of {', '.join(STEPPING)}, got {stepping!r}")
+    return (StepJoin if stepping == "lockstep" else LatestJoin)(n_inputs, emit, offsets, initial)

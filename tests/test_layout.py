@@ -1,0 +1,56 @@
+"""The packages import one way only: hk_common under hk_sim, hk_h1, hk_prepost and hk_h2, and hk_bringup over
+them; and the redesign that put orchestration into hk_bringup changed no number."""
+import ast
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hk_bringup.batch import Run
+from hk_bringup.params import load_experiment
+
+ROOT = Path(__file__).resolve().parents[1]
+ALLOWED = {"hk_common": set(), "hk_sim": {"hk_common"}, "hk_h1": {"hk_common"}, "hk_prepost": {"hk_common"},
+           "hk_h2": {"hk_common"}, "hk_bringup": {"hk_common", "hk_sim", "hk_h1", "hk_prepost", "hk_h2"}}
+
+
+def imported_packages(package: str) -> dict[str, set[str]]:
+    """Each project package that ``package``'s modules import, with the modules that import it."""
+    found: dict[str, set[str]] = {}
+    for path in (ROOT / "src" / package / package).glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [node.module] if isinstance(node, ast.ImportFrom) and node.module and node.level == 0 else []
+            for name in names:
+                top = name.split(".")[0]
+                if top.startswith("hk_") and top != package:
+                    found.setdefault(top, set()).add(path.name)
+    return found
+
+
+@pytest.mark.parametrize("package", sorted(ALLOWED))
+def test_imports_run_one_way(package):
+    imported = imported_packages(package)
+    wrong = {p: sorted(files) for p, files in imported.items() if p not in ALLOWED[package]}
+    assert not wrong, f"{package} must not import {wrong}"
+    manifest = (ROOT / "src" / package / "package.xml").read_text()
+    undeclared = [p for p in imported if f"<exec_depend>{p}</exec_depend>" not in manifest]
+    assert not undeclared, f"{package}/package.xml does not declare {undeclared}"
+
+
+# sha256 of the full trajectories (19600 x 23 doubles) of config/paper.yaml, seeds 1-3, as main gave them just
+# before the redesign (commit 9131809).
+BEFORE = {1: "9d6bbbfd780508b4ef4b4dab52a3fd033707a34e19fdf514c6f36a714a3e33e9",
+          2: "e548cdbc23baecc60c5f38907abd64744d7aa35f280ff5719d5f4fd8c965e4c0",
+          3: "a3622e9b99ddf1c17449eb44712e80ea3b6e1836b0448e3d069ef10eb7e027cd"}
+
+
+@pytest.mark.timeout(300)
+@pytest.mark.parametrize("seed", sorted(BEFORE))
+def test_the_paper_trajectories_are_bit_identical_to_those_before_the_redesign(seed):
+    run = Run(load_experiment(ROOT / "config" / "paper.yaml", seed=seed))
+    rows = np.array([run.step() for _ in range(run.cfg.steps)], dtype=float)
+    run.close()
+    assert rows.shape == (19600, 23)
+    assert hashlib.sha256(rows.tobytes()).hexdigest() == BEFORE[seed]

@@ -1,0 +1,104 @@
+"""Direct unit tests of the experiment-parameters parser, the graph-description loader and the lock-step joins
+(elsewhere reached only through graph runs)."""
+import pytest
+
+from hk_bringup.graph import load_graph
+from hk_bringup.params import load_experiment
+from hk_common.config import ConfigError
+from hk_common.joins import LatestJoin, StepJoin, make_join
+
+
+def write(tmp_path, text, name="p.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+# -- parameters ----------------------------------------------------------------------------------------------------
+def test_goals_set_once_under_the_wildcard_reach_the_arena_and_the_task(tmp_path):
+    cfg = load_experiment(write(tmp_path, "/**:\n  ros__parameters:\n    seed: 4\n    goals: [-8.0, -8.0, 8.0, 8.0]\n"))
+    assert cfg.seed == 4 and cfg.sim.goals == cfg.h2.goals == (-8.0, -8.0, 8.0, 8.0)
+    params = cfg.to_params()
+    assert params["/**/hk_sim"]["ros__parameters"]["goals"] == params["/**/hk_h2"]["ros__parameters"]["goals"]
+
+
+@pytest.mark.parametrize("text, match", [
+    ("/**/hk_h2:\n  ros__parameters:\n    goals: [-8.0, -8.0, 8.0, 8.0]\n", "'goals' differ between hk_sim"),
+    ("/**:\n  ros__parameters:\n    gaols: [1.0, 2.0]\n", r"/\*\*: unknown key 'gaols'"),
+    ("/**/hk_h1:\n  ros__parameters:\n    state_perod: 5\n", "node hk_h1.*unknown key.*state_perod"),
+    ("/**/hk_pre:\n  ros__parameters:\n    initial_b: [1.0, 0.5, 1.0, 1.0]\n", "hk_pre and hk_post must share"),
+])
+def test_a_bad_key_is_refused_naming_the_file_the_node_and_the_key(tmp_path, text, match):
+    path = write(tmp_path, text)
+    with pytest.raises(ConfigError, match=match) as err:
+        load_experiment(path)
+    assert str(path) in str(err.value)
+
+
+def test_node_only_parameters_are_kept_for_the_nodes(tmp_path):
+    cfg = load_experiment(write(tmp_path, "/**/hk_h1:\n  ros__parameters:\n    state_period: 5\n"
+                                          "/**/hk_sim:\n  ros__parameters:\n    realtime_factor: 2.0\n"))
+    assert cfg.node_params == {"hk_h1": {"state_period": 5}, "hk_sim": {"realtime_factor": 2.0}}
+    assert cfg.to_params()["/**/hk_h1"]["ros__parameters"]["state_period"] == 5
+    assert load_experiment(None).node_params == {}
+
+
+# -- graph descriptions --------------------------------------------------------------------------------------------
+def test_a_graph_description_resolves_files_beside_it(tmp_path):
+    ns, nodes = load_graph(write(tmp_path, "namespace: /robot\nnodes:\n"
+                                           "  - {name: hk_sim, module: hk_sim.node}\n"
+                                           "  - {name: hk_h1, module: my_h1.py, paradigms: [p]}\n"
+                                           "  - {name: hk_h2, executable: ./my_h2}\n", "g.yaml"))
+    assert ns == "/robot" and [n.name for n in nodes] == ["hk_sim", "hk_h1", "hk_h2"]
+    assert nodes[0].module == "hk_sim.node" and nodes[1].module == str(tmp_path / "my_h1.py")
+    assert nodes[1].paradigms == ("p",) and nodes[2].executable == str(tmp_path / "my_h2")
+
+
+@pytest.mark.parametrize("text, match", [
+    ("nodes: {}\n", "'nodes' \\(a list\\)"),
+    ("namespace: hk\nnodes: []\n", "absolute name"),
+    ("nodes:\n  - {name: a}\n", "exactly one of 'module' or 'executable'"),
+    ("nodes:\n  - {name: a, module: m, executable: e}\n", "exactly one"),
+    ("nodes:\n  - {name: a, module: m, colour: red}\n", "keys must be among"),
+    ("nodes:\n  - {name: a, module: m}\n  - {name: a, module: n}\n", "unique"),
+    ("nodes:\n  - {name: a, module: m, remap: [x]}\n", "'remap' must be a mapping"),
+    ("nodes: [\n", "cannot read"),
+])
+def test_a_bad_graph_description_is_refused_naming_the_file(tmp_path, text, match):
+    path = write(tmp_path, text, "g.yaml")
+    with pytest.raises(ConfigError, match=match) as err:
+        load_graph(path)
+    assert str(path) in str(err.value)
+
+
+# -- joins ---------------------------------------------------------------------------------------------------------
+def test_step_join_pairs_inputs_by_step_in_order_with_offsets():
+    out = []
+    join = StepJoin(2, lambda k, row: out.append((k, row)), offsets=[0, -1], initial=[None, "b0"])
+    assert join.push(0, 0, "x0") is None and out == [(0, ["x0", "b0"])]      # step 0 uses input 1's initial
+    assert join.push(0, 1, "x1") is None and out[-1:] == [(0, ["x0", "b0"])]  # waits for input 1 of step 0
+    assert join.push(1, 0, "bA") is None and out[-1] == (1, ["x1", "bA"])
+
+
+@pytest.mark.parametrize("pushes, reason", [
+    ([(0, 0), (1, 0), (0, 0)], "out of date"),
+    ([(0, 1), (0, 1)], "duplicate"),
+    ([(0, 2000)], "too far ahead"),
+])
+def test_step_join_refuses_duplicates_late_and_far_ahead_messages(pushes, reason):
+    join = StepJoin(2, lambda k, row: None)
+    results = [join.push(i, step, None) for i, step in pushes]
+    assert results[:-1] == [None] * (len(pushes) - 1) and reason in results[-1]
+
+
+def test_latest_join_emits_on_input_zero_with_the_newest_others_and_make_join_checks_the_mode():
+    out = []
+    join = LatestJoin(2, lambda k, row: out.append((k, row)), initial=[None, "init"])
+    join.push(0, 5, "a")
+    join.push(1, 3, "b")
+    join.push(1, 4, "c")
+    join.push(0, 6, "d")
+    assert out == [(5, ["a", "init"]), (6, ["d", "c"])]
+    assert isinstance(make_join("lockstep", 1, print), StepJoin)
+    with pytest.raises(ConfigError, match="stepping"):
+        make_join("sometimes", 1, print)
