@@ -7,8 +7,10 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64MultiArray
 
-from graph_helpers import running_graph, wait_for_step
+from graph_helpers import ROOT, running_graph, wait_for_step
 from hk_bringup.bag import read_arrays, read_bag
+from hk_bringup.batch import Run
+from hk_bringup.params import load_experiment
 from hk_bringup.results import read_trace
 from hk_common.node import LOCKSTEP_QOS
 from hk_common.topics import TOPICS
@@ -68,6 +70,10 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
         assert set(r["foreign_topics"].split(",")) == topics, (node, r)
     trace = read_trace(tmp_path / "trajectory.csv")
     assert len(trace) > step and np.all(np.isfinite(trace))
+    # The foreign messages that fit a layout (step 0, long past) did not overwrite the run's own step 0.
+    run = Run(load_experiment(ROOT / "config" / "paper.yaml"))
+    assert np.array_equal(trace[0], run.step())
+    run.close()
     assert np.all(np.abs(trace[:, 12:16]) <= 1.0)         # commands stayed in range
     # Nothing non-finite reached H1's state (C, A, E) or H2's learning (reward, rates) either.
     arrays, _ = read_arrays(tmp_path / "bag", {t: TOPICS[t] for t in ("h1_state", "h2_status")})

@@ -259,7 +259,10 @@ class Supervisor:
 
     def on_message(self, topic: str, data: list[float]) -> None:
         step = int(data[0])
-        self.rows.setdefault(step, {})[topic] = data[1:]
+        row = self.rows.setdefault(step, {})
+        if topic in row:            # a second message for a step already taken: a foreign one, kept out of the trace
+            return
+        row[topic] = data[1:]
         self.newest = max(self.newest, step)
         if topic == "pose" and step == self.refereed:     # one publisher, reliable: the poses come in step order
             self.referee.follow(step, data[2:4])
