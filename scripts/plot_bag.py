@@ -45,7 +45,8 @@ def main(argv=None) -> int:
         return 2
     out.mkdir(parents=True, exist_ok=True)
     pose = by_step(arrays["pose"])
-    plot_traces(out / "trace.png", cfg.sim, [(f"{args.bag.parent.name}: {len(pose)} steps", pose[:, 2:4])],
+    xy = pose[:, [TOPICS["pose"].index("x"), TOPICS["pose"].index("y")]]
+    plot_traces(out / "trace.png", cfg.sim, [(f"{args.bag.parent.name}: {len(pose)} steps", xy)],
                 cfg.h2.reach_radius)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     wheel = by_step(arrays.get("wheel_velocities", []))

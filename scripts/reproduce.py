@@ -28,7 +28,7 @@ import yaml
 
 from hk_bringup.batch import run_batch
 from hk_bringup.params import ExperimentConfig, load_experiment
-from hk_bringup.results import read_trace
+from hk_bringup.results import columns, read_trace
 from hk_common.files import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -184,7 +184,7 @@ def figure2(path: Path, args, results: list[dict]) -> None:
         trace = read_trace(args.out / "runs" / f"{p}_s{seed}" / "trajectory.csv")
         a, b = Schedule(cfg.h2, cfg.sim.control_dt).windows["normal"]
         n = next(r for r in results if r["paradigm"] == p and r["seed"] == seed)["goals_normal"]
-        panels.append((f"{p}: seed {seed} (median run), normal test, {n} goals", trace[a:b, 2:4]))
+        panels.append((f"{p}: seed {seed} (median run), normal test, {n} goals", columns(trace[a:b], "x", "y")))
     plot_traces(path, cfg.sim, panels, cfg.h2.reach_radius, "Figure 2: traces in the normal test")
 
 

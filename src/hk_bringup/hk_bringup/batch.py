@@ -20,7 +20,7 @@ from hk_prepost.framework import Framework
 from hk_sim.world import Simulator
 
 from .params import ExperimentConfig
-from .results import TRACE_COLUMNS, summarize, write_run_dir
+from .results import TRACE_COLUMNS, summarize, trace_row, write_run_dir
 
 
 class Run:
@@ -48,8 +48,7 @@ class Run:
             command = self.framework.step(obs.wheel)
             b = self.framework.prepost.b
         self.obs = self.sim.step(command)
-        return [obs.step, obs.time, *obs.pose, *obs.velocity, *obs.wheel, *command, *b, self.h2.task.active,
-                float(obs.contact), float(obs.defect)]
+        return trace_row(obs.step, obs.pose_values(), obs.wheel, command, b, self.h2.task.active)
 
     def close(self) -> None:
         self.sim.close()

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.files import write_atomic
+from hk_common.topics import TOPICS, WHEELS
 from hk_h1.controller import save_state
 from hk_h2.qlearning import save_tables
 from hk_h2.schedule import Schedule
@@ -16,19 +17,33 @@ from hk_h2.task import GoalReferee
 
 from .params import ExperimentConfig
 
-TRACE_COLUMNS = ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "wheel_fl", "wheel_fr", "wheel_rl",
-                 "wheel_rr", "cmd_fl", "cmd_fr", "cmd_rl", "cmd_rr", "b_fl", "b_fr", "b_rl", "b_rr",
-                 "active_goal", "contact", "defect")
+# The trajectory, one row per control step, built by name from the topic layouts: the pose's entries (in its
+# layout's order, with contact and defect at the end), x^R, y^R and b per wheel, and the referee's active goal.
+_POSE = TOPICS["pose"][1:]
+_MOTION, _FLAGS = _POSE[:_POSE.index("contact")], _POSE[_POSE.index("contact"):]
+TRACE_COLUMNS = ("step", *_MOTION, *(f"wheel_{w}" for w in WHEELS), *(f"cmd_{w}" for w in WHEELS),
+                 *(f"b_{w}" for w in WHEELS), "active_goal", *_FLAGS)
+COLUMN = {name: i for i, name in enumerate(TRACE_COLUMNS)}
+
+
+def trace_row(step: int, pose, wheel, command, b, goal: int) -> list[float]:
+    """The row of one step from its topics' values: ``pose`` as the pose topic orders it (without the step)."""
+    split = len(_MOTION)
+    return [step, *pose[:split], *wheel, *command, *b, goal, *pose[split:]]
+
+
+def columns(trace: np.ndarray, *names: str) -> np.ndarray:
+    """The named columns of a trajectory."""
+    return trace[:, [COLUMN[n] for n in names]]
 
 
 def window_stats(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
     """Path length and collisions (contacts begun) in each test window of the trace."""
-    col = {name: i for i, name in enumerate(TRACE_COLUMNS)}
     out = {}
     for window, (a, b) in Schedule(cfg.h2, cfg.sim.control_dt).windows.items():
         part = trace[a:b]
-        xy = part[:, [col["x"], col["y"]]]
-        contact = part[:, col["contact"]] > 0
+        xy = columns(part, "x", "y")
+        contact = part[:, COLUMN["contact"]] > 0
         out[f"path_m_{window}"] = float(np.hypot(*np.diff(xy, axis=0).T).sum()) if len(part) > 1 else 0.0
         out[f"collisions_{window}"] = int(np.count_nonzero(contact[1:] & ~contact[:-1])) if len(part) > 1 else 0
     return out
@@ -37,9 +52,8 @@ def window_stats(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
 def goals_reached(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
     """The goals reached in each test window (and outside them), refereed from the trace's own poses."""
     referee = GoalReferee(cfg.h2, cfg.sim.control_dt)
-    x, y = TRACE_COLUMNS.index("x"), TRACE_COLUMNS.index("y")
-    for row in trace:
-        referee.follow(int(row[0]), (row[x], row[y]))
+    for step, x, y in columns(trace, "step", "x", "y"):
+        referee.follow(int(step), (x, y))
     return referee.reached
 
 
@@ -68,7 +82,7 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
     if h1 is not None:
         save_state(run_dir / "h1_state.json", h1)
     a, b = Schedule(cfg.h2, cfg.sim.control_dt).windows["normal"]
-    xy = trace[a:b, 2:4] if len(trace) > a else trace[:, 2:4]
+    xy = columns(trace[a:b] if len(trace) > a else trace, "x", "y")
     plot_traces(run_dir / "trace.png", cfg.sim, [(f"paradigm {cfg.paradigm}, seed {cfg.seed}: normal test, "
                                                   f"{summary['goals_normal']} goals", xy)], cfg.h2.reach_radius)
     write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))

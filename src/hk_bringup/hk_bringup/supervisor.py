@@ -32,7 +32,9 @@ from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import SETTLE_S, GraphView, problems
 from .recorder import TRACE_TOPICS, Recorder
-from .results import TRACE_COLUMNS, summarize, write_run_dir
+from .results import TRACE_COLUMNS, summarize, trace_row, write_run_dir
+
+POSE_X, POSE_Y = TOPICS["pose"].index("x"), TOPICS["pose"].index("y")      # in a pose message
 
 __all__ = ["GraphError", "Supervisor"]
 
@@ -265,7 +267,7 @@ class Supervisor:
         row[topic] = data[1:]
         self.newest = max(self.newest, step)
         if topic == "pose" and step == self.refereed:     # one publisher, reliable: the poses come in step order
-            self.referee.follow(step, data[2:4])
+            self.referee.follow(step, (data[POSE_X], data[POSE_Y]))
             self.rows[step]["goal"] = self.referee.task.active
             self.refereed += 1
 
@@ -277,9 +279,8 @@ class Supervisor:
             r = self.rows.get(k)
             if r is None or not all(t in r for t in (*self.needed, "goal")):
                 break
-            pose, b = r["pose"], r.get("b", [1.0] * 4)
-            rows.append([k, pose[0], pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], *r["wheel_velocities"],
-                         *r["motor_commands"], *b, r["goal"], pose[7], pose[8]])
+            rows.append(trace_row(k, r["pose"], r["wheel_velocities"], r["motor_commands"],
+                                  r.get("b", [1.0] * len(r["motor_commands"])), r["goal"]))
         return np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
 
     def write_outputs(self, wall: float, complete: bool) -> dict:

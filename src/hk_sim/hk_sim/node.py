@@ -60,7 +60,7 @@ class SimNode(HkNode):
     def publish_observation(self) -> None:
         o = self.obs
         self.pub_wheels.send(o.step, o.wheel)
-        self.pub_pose.send(o.step, [o.time, *o.pose, *o.velocity, float(o.contact), float(o.defect)])
+        self.pub_pose.send(o.step, o.pose_values())
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = int(o.time), int(round((o.time % 1.0) * 1e9)) % 1_000_000_000
         self.pub_clock.publish(msg)

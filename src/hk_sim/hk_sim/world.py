@@ -36,6 +36,10 @@ class Observation:
     contact: bool            # the robot touches a wall or an obstacle
     defect: bool             # the motor defect is in force
 
+    def pose_values(self) -> list[float]:
+        """The entries of the pose topic after its step: time, x, y, yaw, vx, vy, yaw rate, contact, defect."""
+        return [self.time, *self.pose, *self.velocity, float(self.contact), float(self.defect)]
+
 
 def check_commands(commands) -> list[float]:
     """The commands as 4 floats clipped to [-1, 1]; CommandError if malformed. (Plain floats: this runs at every
