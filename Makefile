@@ -22,7 +22,7 @@ run: setup
 
 test: setup
 	$(VENV)/bin/ruff check .
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q tests $(foreach p,$(PACKAGES),src/$(p)/test)
 
 bench: setup
 	$(PY) scripts/bench.py

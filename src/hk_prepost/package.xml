@@ -12,6 +12,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
+  <test_depend>hk_h1</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
