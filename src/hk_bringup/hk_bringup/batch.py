@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.seeding import derive_rng, derive_seed
+from hk_common.topics import WHEELS
 from hk_h1.controllers import CONTROLLERS
 from hk_h2.goal_controller import Decision, GoalController
 from hk_h2.qlearning import load_tables
@@ -34,7 +35,7 @@ class Run:
         self.h2 = GoalController(cfg.h2, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"), tables)
         self.framework = None
         if cfg.paradigm != "m":
-            h1 = CONTROLLERS[cfg.h1_controller](4, 4, derive_rng(cfg.seed, "h1"), cfg.h1)
+            h1 = CONTROLLERS[cfg.h1_controller](len(WHEELS), len(WHEELS), derive_rng(cfg.seed, "h1"), cfg.h1)
             self.framework = Framework(h1, cfg.prepost.make())
         self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
 
@@ -42,7 +43,7 @@ class Run:
         obs = self.obs
         decision: Decision = self.h2.step(obs.step, obs.pose, obs.wheel)
         if self.framework is None:
-            command, b = decision.motors, np.ones(4)
+            command, b = decision.motors, np.ones(len(WHEELS))
         else:
             self.framework.prepost.request(decision.b)
             command = self.framework.step(obs.wheel)

@@ -8,7 +8,11 @@ from __future__ import annotations
 import math
 
 # Topic names, relative: they live in the graph's namespace (/hk by default) and can be remapped with -r.
+# The robot's motors, one wheel each (front left, front right, rear left, rear right): every per-motor layout, the
+# sizes of H1, of b and of H2's actions derive from this one tuple.
 WHEELS = ("fl", "fr", "rl", "rr")
+LEFT_WHEELS = [i for i, w in enumerate(WHEELS) if w.endswith("l")]      # the wheels on each side, for steering
+RIGHT_WHEELS = [i for i, w in enumerate(WHEELS) if w.endswith("r")]
 TOPICS = {
     "wheel_velocities": ("step",) + WHEELS,                        # x^R, sim -> pre, h2
     "pose": ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "contact", "defect"),  # sim -> h2

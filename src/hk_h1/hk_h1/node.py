@@ -13,6 +13,7 @@ from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
 from hk_common.spin import spin_node
+from hk_common.topics import WHEELS
 
 from .controller import save_state
 from .controllers import CONTROLLERS, controller_class
@@ -27,7 +28,7 @@ class H1Node(HkNode):
             "h1_state_out": ("", "where to save the controller's state at shutdown (empty: not saved)")},
             fixed=("controller", "h1_state_out", *{k for cls in CONTROLLERS.values() for k in cls.FIXED}), **kwargs)
         cls = CONTROLLERS[self.extra["controller"]]
-        self.controller = cls(4, 4, derive_rng(self.extra["seed"], "h1"), self.config)
+        self.controller = cls(len(WHEELS), len(WHEELS), derive_rng(self.extra["seed"], "h1"), self.config)
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
         self.join = make_join(self.extra["stepping"], 1, self.act)

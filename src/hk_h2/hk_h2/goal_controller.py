@@ -18,6 +18,7 @@ import numpy as np
 
 from hk_common.config import ConfigError, param, updated
 from hk_common.paper import PAPER_GOALS
+from hk_common.topics import LEFT_WHEELS, RIGHT_WHEELS, WHEELS
 
 from .qlearning import QTable
 from .schedule import SCHEDULE_KEYS, Schedule, check_schedule
@@ -26,7 +27,6 @@ from .task import GoalReferee, angle_reward, angle_state, goal_in_robot_frame, m
 PAPER_B_ACTIONS = (0.5, 1.0, 0.5, 1.0,   1.0, 1.0, 1.0, 1.0,   1.0, 0.5, 1.0, 0.5)
 PAPER_MOTOR_ACTIONS = (0.3, 0.6, 0.3, 0.6,   0.6, 0.6, 0.6, 0.6,   0.6, 0.3, 0.6, 0.3)
 PARADIGMS = ("p", "m", "h", "s")
-LEFT_WHEELS, RIGHT_WHEELS = [0, 2], [1, 3]
 
 
 @dataclass(frozen=True)
@@ -90,8 +90,8 @@ class GoalController:
         if tables is not None and len(tables) != n:
             raise ConfigError(f"{len(tables)} Q-tables given for {n} goals")
         self.tables = tables or [QTable(prior=cfg.q_prior) for _ in range(n)]
-        self.b_actions = np.reshape(cfg.b_actions, (3, 4))
-        self.motor_actions = np.reshape(cfg.motor_actions, (3, 4))
+        self.b_actions = np.reshape(cfg.b_actions, (3, len(WHEELS)))
+        self.motor_actions = np.reshape(cfg.motor_actions, (3, len(WHEELS)))
         self.alpha = np.zeros(n)
         self.old_alpha = np.zeros(n)
         self.old_state: np.ndarray | None = None
@@ -100,7 +100,7 @@ class GoalController:
         self.reward = 0.0
         self.rate, self.explore = 0.0, 0.0
         self.last_step = -1
-        self.b_rule = np.ones(4)
+        self.b_rule = np.ones(len(WHEELS))
 
     def set_params(self, changes) -> None:
         """Run-time changes of rates and thresholds; the goals, actions, paradigm and schedule are fixed."""
@@ -121,11 +121,11 @@ class GoalController:
         if tick:
             self._tick(step, pose, wheel[0])
         if cfg.paradigm == "m":
-            motors = np.zeros(4) if self.action is None else self.motor_actions[self.action]
+            motors = np.zeros(len(WHEELS)) if self.action is None else self.motor_actions[self.action]
             return Decision(None, motors.copy(), tick)
         if cfg.paradigm == "s":
             return Decision(self.b_rule.copy(), None, tick)
-        b = np.ones(4) if self.action is None else self.b_actions[self.action]
+        b = np.ones(len(WHEELS)) if self.action is None else self.b_actions[self.action]
         return Decision(b.copy(), None, tick)
 
     def _tick(self, step: int, pose, wheel0: float) -> None:
@@ -162,6 +162,6 @@ class GoalController:
 
 def steering_b(alpha: float, min_b: float, full_angle: float) -> np.ndarray:
     """b of the steering rule: the wheels on the goal's side (alpha < 0: left) slowed in proportion to |alpha|."""
-    b = np.ones(4)
+    b = np.ones(len(WHEELS))
     b[LEFT_WHEELS if alpha < 0 else RIGHT_WHEELS] = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
     return b

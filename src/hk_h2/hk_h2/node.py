@@ -8,11 +8,15 @@ from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
 from hk_common.spin import spin_node
+from hk_common.topics import TOPICS
 
 from .goal_controller import GoalController, H2Config
 from .qlearning import QTableError, load_tables, save_tables
 from .schedule import PHASES, SCHEDULE_KEYS
 
+# x, y, yaw among the pose topic's values (which follow its step)
+_X = TOPICS["pose"].index("x") - 1
+POSE_XY_YAW = slice(_X, _X + 3)
 FIXED = ("paradigm", "goals", "b_actions", "motor_actions", "tick_steps", "learning", *SCHEDULE_KEYS)
 
 
@@ -46,7 +50,7 @@ class H2Node(HkNode):
         if wheel is None:
             return                  # real time: no wheel reading yet
         try:
-            decision = self.h2.step(step, np.asarray(pose[1:4]), np.asarray(wheel))
+            decision = self.h2.step(step, np.asarray(pose[POSE_XY_YAW]), np.asarray(wheel))
         except ValueError as err:
             self.reject(str(err))
             return

@@ -4,13 +4,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from hk_common.config import ConfigError, param
+from hk_common.topics import WHEELS
 
 from .framework import PrePost
 
 
 @dataclass(frozen=True)
 class PrePostConfig:
-    motors: int = param(4, "number of motors k (one factor b each)", lo=1, hi=1000)
+    motors: int = param(len(WHEELS), "number of motors k (one factor b each)", lo=1, hi=1000)
     sensor_map: tuple[int, ...] = param((), "motor index of each sensor (l >= k entries); empty: one sensor "
                                           "per motor, in order", lo=0)
     initial_b: tuple[float, ...] = param((), "factors b in force before H2's first message; empty: all 1",

@@ -42,8 +42,8 @@ class Observation:
 
 
 def check_commands(commands) -> list[float]:
-    """The commands as 4 floats clipped to [-1, 1]; CommandError if malformed. (Plain floats: this runs at every
-    control step and numpy costs more than it saves on four numbers.)"""
+    """The commands, one per wheel, as floats clipped to [-1, 1]; CommandError if malformed. (Plain floats: this
+    runs at every control step and numpy costs more than it saves on four numbers.)"""
     try:
         values = [float(v) for v in commands]
     except (TypeError, ValueError):
