@@ -57,10 +57,18 @@ class Recorder:
         """How many publishers of ``topic`` (relative name) this recorder's subscription has matched."""
         return self.subs[self.topic_index[topic]].get_publisher_count()
 
+    @property
+    def per_step_topics(self) -> set[str]:
+        """The topics with a publisher and a message every step (h1_state is periodic)."""
+        return self.published - {"h1_state"}
+
     def behind(self, step: int) -> list[str]:
-        """The per-step topics (h1_state is periodic) with a publisher whose message of ``step`` has not been
-        recorded yet."""
-        return sorted(t for t in self.published - {"h1_state"} if self.last_step.get(t, -1) < step)
+        """The per-step topics whose message of ``step`` has not been recorded yet."""
+        return sorted(t for t in self.per_step_topics if self.last_step.get(t, -1) < step)
+
+    def recorded_through(self) -> int:
+        """The last step recorded on every per-step topic (in lock-step each comes in step order)."""
+        return min((self.last_step.get(t, -1) for t in self.per_step_topics), default=-1)
 
     def close(self) -> None:
         self.bag.close()

@@ -70,6 +70,7 @@ class Supervisor:
         self.refereed = 0               # the next step whose pose the referee awaits
         self.started = self.ended = None
         self.rss_mb = {}
+        self.recorded_through = None    # lock-step: the last step the bag holds on every per-step topic
 
     # -- the run -----------------------------------------------------------------------------------------------
     def _note_signal(self, signum, frame) -> None:
@@ -97,7 +98,7 @@ class Supervisor:
         self.stop_signal = None
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._note_signal)
-        recorder = None
+        recorder = executor = None
         t0 = time.perf_counter()
         complete = False
         try:
@@ -114,6 +115,7 @@ class Supervisor:
         finally:
             self.processes.stop()
             if recorder is not None:
+                self.finish_recording(executor, recorder)
                 recorder.close()
             rclpy.try_shutdown()
             lock.release()
@@ -240,6 +242,16 @@ class Supervisor:
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
 
+    def finish_recording(self, executor, recorder) -> None:
+        """With the nodes stopped, take what is still queued for the recorder; in lock-step the trace then ends at
+        the last step the bag holds whole (an interrupt can land between one topic's message and another's)."""
+        deadline = time.monotonic() + 1.0
+        last = len(self.trace()) - 1
+        while executor is not None and recorder.behind(last) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        if self.stepping == "lockstep" and recorder.published:
+            self.recorded_through = recorder.recorded_through()
+
     def row_complete(self, k: int) -> bool:
         """Every message of step k that the trajectory needs has been taken in. (Messages of one step on different
         topics can arrive in any order: the command may come before the pose it was computed from.)"""
@@ -275,7 +287,8 @@ class Supervisor:
     def trace(self) -> np.ndarray:
         """The trajectory in the batch runner's columns, for every step whose row is complete."""
         rows = []
-        for k in range(self.steps):
+        through = self.steps if self.recorded_through is None else min(self.steps, self.recorded_through + 1)
+        for k in range(through):
             r = self.rows.get(k)
             if r is None or not all(t in r for t in (*self.needed, "goal")):
                 break
