@@ -46,8 +46,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     pose = by_step(arrays["pose"])
     xy = pose[:, [TOPICS["pose"].index("x"), TOPICS["pose"].index("y")]]
-    plot_traces(out / "trace.png", cfg.sim, [(f"{args.bag.parent.name}: {len(pose)} steps", xy)],
-                cfg.h2.reach_radius)
+    plot_traces(out / "trace.png", cfg.sim, [(f"{args.bag.parent.name}: {len(pose)} steps", xy)], cfg.task)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     wheel = by_step(arrays.get("wheel_velocities", []))
     if len(wheel):
@@ -58,9 +57,9 @@ def main(argv=None) -> int:
     if len(b):
         axes[1].plot(b[:, 0] * cfg.sim.control_dt, b[:, 1:], lw=0.6)
     axes[1].set_ylabel("b")
-    status = by_step(arrays.get("h2_status", []))
-    if len(status):
-        axes[2].step(status[:, 0] * cfg.sim.control_dt, status[:, 1], where="post")
+    task = by_step(arrays.get("task", []))
+    if len(task):
+        axes[2].step(task[:, 0] * cfg.sim.control_dt, task[:, TOPICS["task"].index("active_goal")], where="post")
     axes[2].set_ylabel("active goal")
     axes[2].set_xlabel("simulated time / s")
     fig.tight_layout()

@@ -35,9 +35,9 @@ ROOT = Path(__file__).resolve().parents[1]
 PAPER = {"h": 2.5, "p": 27.0, "m": 34.0}
 # The smoke variant: the same phases, each much shorter (H1 alone 20 s, learning to 60 s, decay to 90 s,
 # normal test 90-150 s, defect at 155 s, defective test 160-220 s).
-QUICK = {"h2": {"h1_only_end": 20.0, "constant_end": 60.0, "decay_end": 90.0, "test_normal_start": 90.0,
-                "test_normal_end": 150.0, "test_defect_start": 160.0, "test_defect_end": 220.0,
-                "training_goal_period": 20.0},
+QUICK = {"task": {"h1_only_end": 20.0, "constant_end": 60.0, "decay_end": 90.0, "test_normal_start": 90.0,
+                  "test_normal_end": 150.0, "test_defect_start": 160.0, "test_defect_end": 220.0,
+                  "training_goal_period": 20.0},
          "sim": {"defect_time": 155.0}}
 ARENA = {False: "open arena (as in the paper)", True: "with the obstacle boxes of the authors' code"}
 COLUMNS = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect",
@@ -174,7 +174,7 @@ def figure3(path: Path, results: list[dict], paradigms) -> None:
 
 
 def figure2(path: Path, args, results: list[dict]) -> None:
-    from hk_h2.schedule import Schedule
+    from hk_common.schedule import Schedule
     from hk_sim.trace import plot_traces
     panels, cfg = [], None
     for p in args.paradigms:
@@ -182,10 +182,10 @@ def figure2(path: Path, args, results: list[dict]) -> None:
         seed = runs[(len(runs) - 1) // 2]["seed"]          # the median run: typical, not the best
         cfg = experiment(args, p, seed)
         trace = read_trace(args.out / "runs" / f"{p}_s{seed}" / "trajectory.csv")
-        a, b = Schedule(cfg.h2, cfg.sim.control_dt).windows["normal"]
+        a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
         n = next(r for r in results if r["paradigm"] == p and r["seed"] == seed)["goals_normal"]
         panels.append((f"{p}: seed {seed} (median run), normal test, {n} goals", columns(trace[a:b], "x", "y")))
-    plot_traces(path, cfg.sim, panels, cfg.h2.reach_radius, "Figure 2: traces in the normal test")
+    plot_traces(path, cfg.sim, panels, cfg.task, "Figure 2: traces in the normal test")
 
 
 def targets(results: list[dict], paradigms, obstacles: bool) -> list[tuple[str, str, bool]]:

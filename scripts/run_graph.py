@@ -20,7 +20,7 @@ from hk_bringup.readiness import parse_wait_for
 from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
 from hk_common.config import ConfigError
-from hk_h2.goal_controller import PARADIGMS
+from hk_common.paradigms import PARADIGMS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -31,7 +31,7 @@ def parse_args(argv=None):
                     help="experiment parameters file (ROS 2 --params-file format); default config/paper.yaml")
     ap.add_argument("--graph", type=Path, default=ROOT / "config" / "graph.yaml",
                     help="graph description: which node runs from which module; default config/graph.yaml")
-    ap.add_argument("--paradigm", choices=PARADIGMS, help="override the config's paradigm: p framework, "
+    ap.add_argument("--paradigm", choices=tuple(PARADIGMS), help="override the config's paradigm: p framework, "
                     "h pure homeokinesis, m manual motor primitives, s steering rule over b")
     ap.add_argument("--seed", type=int, help="override the config's seed")
     ap.add_argument("--steps", type=int, help="stop after this many control steps (default: the whole schedule)")

@@ -7,10 +7,12 @@ from hk_bringup.batch import Run
 from hk_bringup.params import load_experiment
 from hk_bringup.results import read_trace
 from hk_common.config import ConfigError
+from hk_common.task import GoalReferee, TaskConfig
 from hk_h1.controllers import CONTROLLERS
 from hk_h1.dep import Dep
 from hk_h1.sox import Sox
-from hk_h2.goal_controller import GoalController, H2Config, steering_b
+from hk_h2.config import H2Config
+from hk_h2.goal_controller import GoalController, steering_b
 
 
 def closed_loop(controller, steps: int, seed: int = 0) -> np.ndarray:
@@ -71,13 +73,16 @@ def test_steering_rule_slows_the_wheels_on_the_goals_side():
 
 def test_steering_paradigm_sets_b_from_the_angle_and_learns_nothing():
     cfg = H2Config(paradigm="s")
-    h2 = GoalController(cfg, 0.1, np.random.default_rng(0))
+    h2, referee = GoalController(cfg, TaskConfig(), 0.1, np.random.default_rng(0)), GoalReferee(TaskConfig(), 0.1)
     before = [t.q.copy() for t in h2.tables]
     pose = np.array([0.0, 0.0, 0.0])         # at the origin facing +x
-    bs = [h2.step(k, pose, np.array([0.5, 0.5, 0.5, 0.5])).b for k in range(700)]
+    bs = []
+    for k in range(700):
+        referee.follow(k, pose)
+        bs.append(h2.step(k, pose, np.array([0.5, 0.5, 0.5, 0.5]), referee.active).b)
     assert all(np.array_equal(b, np.ones(4)) for b in bs[:600])        # the H1-only minute: b = 1
     # After 50 s of training the goal advanced to goal 1 at (10, 10): 45 degrees to the left.
-    assert h2.task.active == 1 and np.allclose(bs[-1], [0.5, 1, 0.5, 1])
+    assert h2.active == 1 and np.allclose(bs[-1], [0.5, 1, 0.5, 1])
     assert all(np.array_equal(t.q, q) for t, q in zip(h2.tables, before))
     assert h2.status()["learning_rate"] == 0.0
 

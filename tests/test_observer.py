@@ -11,7 +11,7 @@ import pytest
 from graph_helpers import start_graph
 
 OBSERVER = Path(__file__).parent / "foreign" / "observer.py"
-PER_STEP = ("wheel_velocities", "pose", "sensors_c", "motors_c", "motor_commands", "b", "h2_status")
+PER_STEP = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b", "h2_status")
 STEPS = 200
 
 

@@ -1,5 +1,6 @@
 """The recording of a lock-step run is lossless and exports to CSV that matches the trajectory."""
 import csv
+import json
 import subprocess
 import sys
 
@@ -7,7 +8,8 @@ import numpy as np
 import pytest
 
 from graph_helpers import ROOT, start_graph
-from hk_bringup.results import read_trace
+from hk_bringup.results import COLUMN, read_trace
+from hk_common.topics import TOPICS
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -20,7 +22,7 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     rows = {}
-    for name in ("wheel_velocities", "pose", "sensors_c", "motors_c", "motor_commands", "b", "h2_status"):
+    for name in ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b", "h2_status"):
         with open(tmp_path / "bag_csv" / f"{name}.csv") as f:
             rows[name] = [[float(v) for v in r[1:]] for r in list(csv.reader(f))[1:]]
         step_ids = [int(r[0]) for r in rows[name]]
@@ -32,6 +34,13 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     trace = read_trace(tmp_path / "trajectory.csv")
     pose = np.array(sorted(rows["pose"]))[:steps]
     assert np.array_equal(pose[:, 2:5], trace[:, 2:5])     # x, y, yaw: exact doubles in both
+    # The referee's task topic: the trace's active goal, and the counts the summary reports.
+    task = np.array(sorted(rows["task"]))[:steps]
+    assert np.array_equal(task[:, 1], trace[:, COLUMN["active_goal"]])
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    last = dict(zip(TOPICS["task"], task[-1]))
+    assert (last["reached_normal"], last["reached_defect"], last["reached_other"]) == (
+        summary["goals_normal"], summary["goals_defect"], summary["goals_outside_tests"])
     assert "malformed: 0" in out.stdout
 
 

@@ -11,8 +11,10 @@ import pytest
 import yaml
 
 from graph_helpers import ROOT, start_graph
+from hk_bringup.bag import read_arrays
 from hk_bringup.params import load_experiment
 from hk_bringup.results import goals_reached, read_trace
+from hk_common.topics import TOPICS
 
 FOREIGN = Path(__file__).parent / "foreign"
 pytestmark = pytest.mark.timeout(240)
@@ -55,7 +57,7 @@ def test_the_minimal_h1_is_the_one_the_docs_show():
 
 
 def test_a_users_h1_from_a_file_runs_in_lockstep_and_composed_alike(tmp_path):
-    graph = graph_with(tmp_path, "hk_h1", module="tanh_h1.py", paradigms=["p", "h", "s"])
+    graph = graph_with(tmp_path, "hk_h1", module="tanh_h1.py", framework=True)
     steps = 700                                               # past the first minute: H2 changes b
     processes, composed = run(tmp_path, graph, steps), run(tmp_path, graph, steps, "--composed")
     assert len(processes) == steps and np.array_equal(processes, composed)
@@ -80,16 +82,21 @@ def test_a_users_h2_without_status_is_refereed_by_the_supervisor(tmp_path):
         reached = int(np.argmax(np.hypot(trace[:, 2] + 10, trace[:, 3] + 10) < 1.8))
         assert reached > 0 and np.all(trace[:reached, 20] == 0) and trace[reached, 20] == 1
         assert summary["goals_outside_tests"] >= 1
+        # ... and counts it on its task topic, as the summary does.
+        arrays, _ = read_arrays(tmp_path / ("run" + "".join(a.strip("-") for a in args)) / "bag",
+                                {"task": TOPICS["task"]})
+        last = dict(zip(TOPICS["task"], max(d for _, d in arrays["task"])))
+        assert last["reached_other"] == summary["goals_outside_tests"] and last["reached_normal"] == 0
 
 
 def test_an_h2_that_claims_false_goals_does_not_change_the_score(tmp_path):
-    from hk_bringup.bag import read_arrays
-    from hk_common.topics import TOPICS
     graph = graph_with(tmp_path, "hk_h2", module="steer_h2", params={"boast": True})
     trace = run(tmp_path, graph, 300)
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
-    arrays, _ = read_arrays(tmp_path / "run" / "bag", {"h2_status": TOPICS["h2_status"]})
-    assert len(arrays["h2_status"]) == 300 and all(d[2] == 999.0 for _, d in arrays["h2_status"])
+    arrays, _ = read_arrays(tmp_path / "run" / "bag", {"task": TOPICS["task"]})
+    forged = [d for _, d in arrays["task"] if d[2] == 999.0]
+    # Its forged task messages beside the referee's (the last one may come after the stop).
+    assert len(arrays["task"]) - len(forged) == 300 and len(forged) >= 299
     # The score is the referee's, from the poses: goal 0 reached (outside the tests, which 30 s do not reach).
     assert goals_reached(load_experiment(ROOT / "config" / "paper.yaml"), trace) == {
         "normal": summary["goals_normal"], "defect": summary["goals_defect"], "other": summary["goals_outside_tests"]}
@@ -100,7 +107,7 @@ def test_a_users_h1_as_an_executable(tmp_path):
     exe = tmp_path / "my_h1"
     exe.write_text(f"#!{sys.executable}\n" + (FOREIGN / "tanh_h1.py").read_text())
     exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
-    graph = graph_with(tmp_path, "hk_h1", executable="./my_h1", paradigms=["p", "h", "s"])
+    graph = graph_with(tmp_path, "hk_h1", executable="./my_h1", framework=True)
     check_tanh_h1(run(tmp_path, graph, 700))
 
 
@@ -109,7 +116,7 @@ def test_a_users_h1_as_an_executable(tmp_path):
     ("no_such_module_here", "its module cannot be imported"),
 ])
 def test_a_node_that_ends_early_is_named_with_the_likely_cause(tmp_path, module, cause):
-    graph = graph_with(tmp_path, "hk_h1", module=module, paradigms=["p", "h", "s"])
+    graph = graph_with(tmp_path, "hk_h1", module=module, framework=True)
     proc = start_graph(tmp_path / "run", "--graph", str(graph), "--steps", "100")
     assert proc.wait(timeout=60) == 1
     err = proc.stderr.read()

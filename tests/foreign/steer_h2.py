@@ -1,7 +1,7 @@
 """A user's H2 from docs/swapping.md alone: no Q-learning; b slows the wheels on the side of goal 0.
 
 One answer per (pose, wheel_velocities) pair of a step, in step order, as the lock-step contract asks. With the
-parameter `boast` it also publishes an h2_status that claims 999 goals in every count.
+parameter `boast` it also publishes, on the referee's task topic, messages that claim 999 goals in every count.
 """
 import math
 
@@ -28,7 +28,7 @@ class SteerH2(Node):
         super().__init__("steer_h2", **kwargs)
         self.out = self.create_publisher(Float64MultiArray, "b", QOS)
         self.boast = self.declare_parameter("boast", False).value
-        self.status = self.create_publisher(Float64MultiArray, "h2_status", QOS) if self.boast else None
+        self.forged = self.create_publisher(Float64MultiArray, "task", QOS) if self.boast else None
         self.poses, self.wheels = {}, {}
         self.create_subscription(Float64MultiArray, "pose", lambda m: self.take(self.poses, m), QOS)
         self.create_subscription(Float64MultiArray, "wheel_velocities", lambda m: self.take(self.wheels, m), QOS)
@@ -41,8 +41,8 @@ class SteerH2(Node):
             reply = Float64MultiArray(data=[float(step)] + steer(x, y, yaw))
             reply.layout.dim = [MultiArrayDimension(label="step,b_fl,b_fr,b_rl,b_rr", size=5, stride=5)]
             self.out.publish(reply)
-            if self.status:
-                self.status.publish(Float64MultiArray(data=[float(step), 0.0, 999.0, 999.0, 999.0] + [0.0] * 7))
+            if self.forged:
+                self.forged.publish(Float64MultiArray(data=[float(step), 0.0, 999.0, 999.0, 999.0, 0.0]))
 
 
 NODE = SteerH2

@@ -15,7 +15,7 @@ CASES = [
     ("/**/hk_sim: [1, 2\n", "malformed YAML"),
     ("/**/hk_nope:\n  ros__parameters: {}\n", "unknown node"),
     ("/**:\n  ros__parameters:\n    seed: -4\n", "seed"),
-    ("/**/hk_h2:\n  ros__parameters:\n    goals: [-8.0, -8.0, 8.0, 8.0]\n", "goals' differ"),
+    ("/**/hk_h2:\n  ros__parameters:\n    goals: [-8.0, -8.0, 8.0, 8.0]\n", "goals belong to the goal task"),
 ]
 
 

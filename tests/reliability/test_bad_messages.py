@@ -16,7 +16,7 @@ from hk_common.node import LOCKSTEP_QOS
 from hk_common.topics import TOPICS
 
 pytestmark = pytest.mark.timeout(240)
-INPUTS = ("wheel_velocities", "pose", "sensors_c", "motors_c", "motor_commands", "b")
+INPUTS = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b")
 
 
 def malformed(topic: str) -> list[list[float]]:
@@ -37,7 +37,7 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
         # ... and each node's readers have matched them too (DDS matches each side on its own): a node counts a
         # foreign publisher on an input only once its reader has matched it, and drops data from unmatched writers.
         inputs = {"hk_sim": {"motor_commands"}, "hk_pre": {"wheel_velocities", "b"}, "hk_h1": {"sensors_c"},
-                  "hk_post": {"motors_c", "b"}, "hk_h2": {"pose", "wheel_velocities"}}
+                  "hk_post": {"motors_c", "b"}, "hk_h2": {"pose", "wheel_velocities", "task"}}
         reports = {}
         probe.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: reports.update(
             {st.name: {kv.key: kv.value for kv in st.values} for st in m.status}), 10)

@@ -9,9 +9,9 @@ from graph_helpers import ROOT
 from hk_bringup.params import load_experiment
 
 pytestmark = pytest.mark.timeout(300)
-SHORT = {"h2": {"h1_only_end": 10.0, "constant_end": 30.0, "decay_end": 40.0, "test_normal_start": 40.0,
-                "test_normal_end": 60.0, "test_defect_start": 65.0, "test_defect_end": 80.0,
-                "training_goal_period": 10.0}, "sim": {"defect_time": 62.0}}
+SHORT = {"task": {"h1_only_end": 10.0, "constant_end": 30.0, "decay_end": 40.0, "test_normal_start": 40.0,
+                  "test_normal_end": 60.0, "test_defect_start": 65.0, "test_defect_end": 80.0,
+                  "training_goal_period": 10.0}, "sim": {"defect_time": 62.0}}
 
 
 @pytest.mark.parametrize("sig, after", [(signal.SIGINT, 0.3), (signal.SIGTERM, 8.0)],

@@ -5,10 +5,11 @@ from hk_bringup.readiness import GraphView, parse_wait_for, problems
 from hk_common.topics import TOPICS
 
 NODES = {"hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"}
-READERS = {"wheel_velocities": ["hk_pre", "hk_h2"], "pose": ["hk_h2"], "sensors_c": ["hk_h1"], "motors_c": ["hk_post"],
-           "motor_commands": ["hk_sim"], "b": ["hk_pre", "hk_post"], "h2_status": [], "h1_state": []}
-WRITERS = {"wheel_velocities": "hk_sim", "pose": "hk_sim", "sensors_c": "hk_pre", "motors_c": "hk_h1",
-           "motor_commands": "hk_post", "b": "hk_h2", "h2_status": "hk_h2", "h1_state": "hk_h1"}
+READERS = {"wheel_velocities": ["hk_pre", "hk_h2"], "pose": ["hk_h2"], "task": ["hk_h2"], "sensors_c": ["hk_h1"],
+           "motors_c": ["hk_post"], "motor_commands": ["hk_sim"], "b": ["hk_pre", "hk_post"], "h2_status": [],
+           "h1_state": []}
+WRITERS = {"wheel_velocities": "hk_sim", "pose": "hk_sim", "task": "hk_sim", "sensors_c": "hk_pre",
+           "motors_c": "hk_h1", "motor_commands": "hk_post", "b": "hk_h2", "h2_status": "hk_h2", "h1_state": "hk_h1"}
 
 
 def view(diagnostics=NODES, **changes) -> GraphView:
@@ -31,7 +32,7 @@ def test_a_fully_matched_graph_may_start():
 def test_an_output_short_of_a_subscriber_holds_the_start_and_is_named():
     # The simulator's writer has not yet matched the pre-processing's reader: its step 0 would be lost.
     v = view()
-    v.reports["hk_sim"]["subscribers"] = "wheel_velocities=2,pose=2"
+    v.reports["hk_sim"]["subscribers"] = "wheel_velocities=2,pose=2,task=2"
     assert problems(v, NODES, "p", TOPICS) == ["hk_sim's match of wheel_velocities (2 of 3 subscribers)"]
 
 

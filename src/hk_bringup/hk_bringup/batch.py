@@ -1,6 +1,7 @@
 """The batch runner: the cores of one experiment wired in one process. Imports no rclpy.
 
-It steps exactly the dataflow of the lock-step graph: H2 sees the observation of step k and picks b_k; the
+It steps exactly the dataflow of the lock-step graph: the referee follows the pose of step k (as the simulator's
+node does); H2 sees the observation and the active goal of step k and picks b_k; the
 pre-processing divides x^R_k by b_{k-1}; H1 maps x^C_k to y^C_k; the post-processing sends b_k y^C_k; the
 simulator steps. So the same seed and configuration give the same numbers in both.
 """
@@ -12,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hk_common.paradigms import PARADIGMS
 from hk_common.seeding import derive_rng, derive_seed
+from hk_common.task import GoalReferee
 from hk_common.topics import WHEELS
 from hk_h1.controllers import CONTROLLERS
 from hk_h2.goal_controller import Decision, GoalController
@@ -30,18 +33,20 @@ class Run:
 
     def __init__(self, cfg: ExperimentConfig):
         self.cfg = cfg
-        self.sim = Simulator(cfg.sim)
-        tables = load_tables(cfg.q_table_in, len(cfg.h2.goals) // 2) if cfg.q_table_in else None
-        self.h2 = GoalController(cfg.h2, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"), tables)
+        self.sim = Simulator(cfg.sim, cfg.task.goal_points)
+        self.referee = GoalReferee(cfg.task, cfg.sim.control_dt)
+        tables = load_tables(cfg.q_table_in, len(cfg.task.goal_points)) if cfg.q_table_in else None
+        self.h2 = GoalController(cfg.h2, cfg.task, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"), tables)
         self.framework = None
-        if cfg.paradigm != "m":
+        if PARADIGMS[cfg.paradigm].framework:
             h1 = CONTROLLERS[cfg.h1_controller](len(WHEELS), len(WHEELS), derive_rng(cfg.seed, "h1"), cfg.h1)
             self.framework = Framework(h1, cfg.prepost.make())
         self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
 
     def step(self) -> list[float]:
         obs = self.obs
-        decision: Decision = self.h2.step(obs.step, obs.pose, obs.wheel)
+        self.referee.follow(obs.step, obs.pose)
+        decision: Decision = self.h2.step(obs.step, obs.pose, obs.wheel, self.referee.active)
         if self.framework is None:
             command, b = decision.motors, np.ones(len(WHEELS))
         else:
@@ -49,7 +54,7 @@ class Run:
             command = self.framework.step(obs.wheel)
             b = self.framework.prepost.b
         self.obs = self.sim.step(command)
-        return trace_row(obs.step, obs.pose_values(), obs.wheel, command, b, self.h2.task.active)
+        return trace_row(obs.step, obs.pose_values(), obs.wheel, command, b, self.referee.active)
 
     def close(self) -> None:
         self.sim.close()
@@ -68,7 +73,7 @@ def run_batch(cfg: ExperimentConfig, run_dir: Path | None = None,
         for k in range(cfg.steps):
             rows.append(run.step())
             if progress and (k + 1) % progress_every == 0:
-                progress(k + 1, cfg.steps, run.h2.status())
+                progress(k + 1, cfg.steps, run.referee.reached)
         complete = True
     finally:
         run.close()

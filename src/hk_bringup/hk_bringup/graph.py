@@ -1,5 +1,6 @@
 """The graph description (config/graph.yaml): which nodes run, from which module, file or executable, with which
-remaps and parameters, in which paradigms; and the ROS arguments each node is started with. Imports no rclpy."""
+remaps and parameters, whether it belongs to the framework around H1; and the ROS arguments each node is started
+with. Imports no rclpy."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -8,7 +9,6 @@ from pathlib import Path
 import yaml
 
 from hk_common.config import ConfigError
-from hk_h2.goal_controller import PARADIGMS
 
 from .node_runner import is_file_target
 
@@ -20,7 +20,7 @@ class NodeSpec:
     executable: str | None = None
     remap: dict = field(default_factory=dict)
     params: dict = field(default_factory=dict)
-    paradigms: tuple = PARADIGMS
+    framework: bool = False      # part of the pre-/post-processing around H1: runs only where a paradigm uses it
 
 
 def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
@@ -43,7 +43,9 @@ def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
         for key in ("remap", "params"):
             if not isinstance(entry.get(key, {}), dict):
                 raise ConfigError(f"{path}: node {entry['name']}: '{key}' must be a mapping")
-        spec = NodeSpec(**{**entry, "paradigms": tuple(entry.get("paradigms", PARADIGMS))})
+        if not isinstance(entry.get("framework", False), bool):
+            raise ConfigError(f"{path}: node {entry['name']}: 'framework' must be true or false")
+        spec = NodeSpec(**entry)
         # A .py file or an executable is found relative to the graph description's folder.
         here = Path(path).resolve().parent
         if spec.module and is_file_target(spec.module):

@@ -1,12 +1,16 @@
 """The experiment's parameters: one ROS 2 parameters file, the same one the node graph is started with
 (``--params-file``), read and validated into an ExperimentConfig. Imports no rclpy.
 
-    /**:                     {ros__parameters: {seed: 1}}          # every node
-    /**/hk_sim:              {ros__parameters: {defect_time: 1300.0, ...}}   # SimConfig
+    /**:                     {ros__parameters: {seed: 1, goals: [...], test_defect_end: 1960.0, ...}}
+                                                         # every node: the seed and the task (TaskConfig)
+    /**/hk_sim:              {ros__parameters: {defect_time: 1300.0, ...}}   # SimConfig, SimNodeParams
     /**/hk_h1:               {ros__parameters: {eps: 0.1, ...}}    # HomeokineticConfig, or with
                                                                     # controller: sox | dep that one's config
     /**/hk_pre, /**/hk_post: {ros__parameters: {...}}              # PrePostConfig
-    /**/hk_h2:               {ros__parameters: {paradigm: p, ...}} # H2Config
+    /**/hk_h2:               {ros__parameters: {paradigm: p, ...}} # H2Config, H2NodeParams
+
+Every key is declared once, with param(): in a core's configuration or in a node's parameters class (NodeParams
+and its subclasses); a key that no node reads is an error naming the file, the node and the key.
 """
 from __future__ import annotations
 
@@ -19,27 +23,31 @@ import yaml
 
 from hk_common.config import ConfigError, as_dict, build
 from hk_common.files import write_atomic
-from hk_h1.controllers import controller_class
+from hk_common.node_params import NodeParams
+from hk_common.task import TaskConfig
+from hk_h1.controllers import H1NodeParams, controller_class
 from hk_h1.homeokinetic import HomeokineticConfig
-from hk_h2.goal_controller import H2Config
+from hk_h2.config import H2Config, H2NodeParams
 from hk_prepost.config import PrePostConfig
-from hk_sim.config import SimConfig
+from hk_sim.config import SimConfig, SimNodeParams
 
 # Section (node name) -> the core configuration it holds (hk_h1: of the default controller, or of the one
-# its 'controller' key names).
+# its 'controller' key names), and the node's own parameters.
 SECTIONS = {"hk_sim": SimConfig, "hk_pre": PrePostConfig, "hk_h1": HomeokineticConfig,
             "hk_post": PrePostConfig, "hk_h2": H2Config}
-# Parameters the nodes have beyond their core configuration; the batch runner reads the ones it needs.
-_COMMON = {"seed", "stepping", "use_sim_time"}
-NODE_KEYS = {"hk_sim": _COMMON | {"realtime_factor", "gui", "max_steps"}, "hk_pre": _COMMON, "hk_post": _COMMON,
-             "hk_h1": _COMMON | {"state_period", "controller", "h1_state_out"},
-             "hk_h2": _COMMON | {"control_dt", "q_table_in", "q_table_out"}}
+NODE_PARAMS = {"hk_sim": SimNodeParams, "hk_pre": NodeParams, "hk_h1": H1NodeParams, "hk_post": NodeParams,
+               "hk_h2": H2NodeParams}
+TASK_KEYS = {f.name for f in dataclasses.fields(TaskConfig)}      # under /** only: hk_sim and hk_h2 read them
+ROS_KEYS = {"use_sim_time"}                                        # what rclpy declares on every node itself
+# Node parameters the configuration holds in fields of its own, or that a run sets itself.
+HELD = {"seed", "controller", "control_dt", "q_table_in", "stepping"}
 
 
 @dataclasses.dataclass(frozen=True)
 class ExperimentConfig:
     seed: int
     sim: SimConfig
+    task: TaskConfig
     h1: HomeokineticConfig        # or SoxConfig, DepConfig: the config of h1_controller
     prepost: PrePostConfig
     h2: H2Config
@@ -54,13 +62,15 @@ class ExperimentConfig:
 
     @property
     def steps(self) -> int:
-        return round(self.h2.test_defect_end / self.sim.control_dt)
+        return round(self.task.test_defect_end / self.sim.control_dt)
 
     def with_changes(self, seed: int | None = None, **sections) -> "ExperimentConfig":
-        """A validated copy; ``sections`` maps sim/h1/prepost/h2 to dicts of changed keys."""
+        """A validated copy; ``sections`` maps sim/task/h1/prepost/h2 to dicts of changed keys."""
         new = {name: build(type(getattr(self, name)), {**as_dict(getattr(self, name)), **changes}, name)
                for name, changes in sections.items()}
-        return dataclasses.replace(self, seed=self.seed if seed is None else seed, **new)
+        out = dataclasses.replace(self, seed=self.seed if seed is None else seed, **new)
+        out.task.check_inside(out.sim.arena_size / 2)
+        return out
 
     def to_params(self) -> dict:
         """The configuration as a complete ROS 2 parameters document (every key, defaults included, except
@@ -68,7 +78,7 @@ class ExperimentConfig:
         def section(values: dict) -> dict:
             return {"ros__parameters": {k: v for k, v in values.items() if v != []}}
         extra = {name: dict(self.node_params.get(name, {})) for name in SECTIONS}
-        return {"/**": section({"seed": self.seed}),
+        return {"/**": section({"seed": self.seed, **as_dict(self.task)}),
                 "/**/hk_sim": section({**as_dict(self.sim), **extra["hk_sim"]}),
                 "/**/hk_pre": section({**as_dict(self.prepost), **extra["hk_pre"]}),
                 "/**/hk_h1": section({"controller": self.h1_controller, **as_dict(self.h1), **extra["hk_h1"]}),
@@ -88,9 +98,10 @@ def _section_name(key: str) -> str | None:
     return name if name in SECTIONS else None
 
 
-def parse_params(doc, where: str) -> dict[str, dict]:
-    """A parameters document as {section: {key: value}}. A '/**' key goes to every section that knows it (as a
-    ROS node ignores wildcard parameters it does not declare); one that no section knows is an error."""
+def parse_params(doc, where: str) -> tuple[dict, dict[str, dict]]:
+    """A parameters document as (task keys, {section: {key: value}}). A '/**' key goes to every section that
+    knows it (as a ROS node ignores wildcard parameters it does not declare); one that no section knows is an
+    error, and so is a task key under one node: the task is set once, for all."""
     if not isinstance(doc, Mapping):
         raise ConfigError(f"{where}: expected a mapping of node names to 'ros__parameters'")
     shared, sections = {}, {name: {} for name in SECTIONS}
@@ -101,25 +112,33 @@ def parse_params(doc, where: str) -> dict[str, dict]:
         if not isinstance(body, Mapping) or set(body) != {"ros__parameters"} or \
                 not isinstance(body["ros__parameters"], Mapping):
             raise ConfigError(f"{where}: '{key}' must hold exactly one 'ros__parameters' mapping")
-        (shared if name == "" else sections[name]).update(_flatten(body["ros__parameters"]))
+        values = _flatten(body["ros__parameters"])
+        if name and TASK_KEYS & set(values):
+            raise ConfigError(f"{where}: {key}: {', '.join(sorted(TASK_KEYS & set(values)))} belong to the goal "
+                              f"task that hk_sim's referee and hk_h2 share: set them once, under /**")
+        (shared if name == "" else sections[name]).update(values)
     known = {name: _known_keys(name, sections[name]) for name in SECTIONS}
-    for key in shared:
+    for key in set(shared) - TASK_KEYS:
         if not any(key in keys for keys in known.values()):
             raise ConfigError(f"{where}: /**: unknown key '{key}': no node has it")
-    return {name: {**{k: v for k, v in shared.items() if k in known[name]}, **values}
-            for name, values in sections.items()}
+    task = {k: v for k, v in shared.items() if k in TASK_KEYS}
+    return task, {name: {**{k: v for k, v in shared.items() if k in known[name]}, **values}
+                  for name, values in sections.items()}
+
+
+def _core_class(name: str, values: Mapping):
+    """Section ``name``'s core configuration class (for hk_h1, of the controller its values name)."""
+    return controller_class(values.get("controller", "homeokinetic")).Config if name == "hk_h1" else SECTIONS[name]
 
 
 def _known_keys(name: str, values: Mapping) -> set[str]:
-    """The keys section ``name`` takes: its core configuration's (for hk_h1, of the controller it names) and its
-    node-only ones."""
-    cls = SECTIONS[name]
-    if name == "hk_h1":
-        try:
-            cls = controller_class(values.get("controller", "homeokinetic")).Config
-        except ConfigError:
-            pass                                    # load_experiment names the bad controller
-    return {f.name for f in dataclasses.fields(cls)} | NODE_KEYS[name]
+    """The keys section ``name`` takes: its core configuration's and its node's own."""
+    try:
+        cls = _core_class(name, values)
+    except ConfigError:
+        cls = SECTIONS[name]                        # load_experiment names the bad controller
+    return {f.name for f in dataclasses.fields(cls)} | {f.name for f in dataclasses.fields(NODE_PARAMS[name])} \
+        | ROS_KEYS
 
 
 def _flatten(params: Mapping, prefix: str = "") -> dict:
@@ -146,43 +165,37 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
             raise ConfigError(f"{where}: cannot read: {err.strerror}") from None
         except yaml.YAMLError as err:
             raise ConfigError(f"{where}: malformed YAML: {err}") from None
-    sections = parse_params(doc, where)
-    configs, extras = {}, {}
-    for name, cls in SECTIONS.items():
+    task_values, sections = parse_params(doc, where)
+    task = build(TaskConfig, task_values, f"{where}: /** (the task)", strict=True)
+    configs, params, given, node_params = {}, {}, {}, {}
+    for name in SECTIONS:
         values = sections[name]
-        node_only = {k: values.pop(k) for k in list(values) if k in NODE_KEYS[name]}
-        extras[name] = node_only
-        if name == "hk_h1":
-            try:
-                cls = controller_class(node_only.get("controller", "homeokinetic")).Config
-            except ConfigError as err:
-                raise ConfigError(f"{where}: node hk_h1: {err}") from None
-        configs[name] = build(cls, values, f"{where}: node {name}", strict=True)
+        own = {f.name for f in dataclasses.fields(NODE_PARAMS[name])}
+        node_only = given[name] = {k: values.pop(k) for k in list(values) if k in own}
+        for key in ROS_KEYS & set(values):
+            values.pop(key)
+        params[name] = build(NODE_PARAMS[name], node_only, f"{where}: node {name}", strict=True)
+        node_params[name] = {k: v for k, v in node_only.items() if k not in HELD}
+        configs[name] = build(_core_class(name, node_only), values, f"{where}: node {name}", strict=True)
     if configs["hk_pre"] != configs["hk_post"]:
         raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration")
-    if configs["hk_sim"].goals != configs["hk_h2"].goals:
-        raise ConfigError(f"{where}: 'goals' differ between hk_sim (the arena's markers) and hk_h2 (the task): set "
-                          f"them once, under /**")
-    seeds = {extras[n].get("seed", 0) for n in SECTIONS}
+    try:
+        task.check_inside(configs["hk_sim"].arena_size / 2)
+    except ConfigError as err:
+        raise ConfigError(f"{where}: {err}") from None
+    seeds = {params[n].seed for n in SECTIONS}
     if len(seeds) != 1:
         raise ConfigError(f"{where}: 'seed' differs between nodes ({sorted(seeds)}); set it once under /**")
     seed = overrides.get("seed", seeds.pop())
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 32:
         raise ConfigError(f"{where}: 'seed' must be an integer in [0, 2^32), got {seed!r}")
     h2 = configs["hk_h2"]
-    if "paradigm" in overrides and overrides["paradigm"] is not None:
+    if overrides.get("paradigm") is not None:
         h2 = build(H2Config, {**as_dict(h2), "paradigm": overrides["paradigm"]}, f"{where}: node hk_h2")
-    dt = extras["hk_h2"].get("control_dt", configs["hk_sim"].control_dt)
-    if not isinstance(dt, (int, float)) or not math.isclose(dt, configs["hk_sim"].control_dt):
-        raise ConfigError(f"{where}: hk_h2 'control_dt' ({dt}) must equal the simulator's physics_dt * substeps "
-                          f"({configs['hk_sim'].control_dt})")
-    q_in = extras["hk_h2"].get("q_table_in", "")
-    if not isinstance(q_in, str):
-        raise ConfigError(f"{where}: hk_h2 'q_table_in' must be a file name")
-    # What the config holds already, or what a run sets itself, is not carried as a node-only parameter.
-    handled = {"seed", "controller", "control_dt", "q_table_in", "use_sim_time", "stepping"}
-    node_params = {n: {k: v for k, v in extras[n].items() if k not in handled} for n in SECTIONS}
-    return ExperimentConfig(seed, configs["hk_sim"], configs["hk_h1"], configs["hk_pre"], h2, q_in,
-                            extras["hk_h1"].get("controller", "homeokinetic"),
+    if "control_dt" in given["hk_h2"] and not math.isclose(params["hk_h2"].control_dt,
+                                                           configs["hk_sim"].control_dt):
+        raise ConfigError(f"{where}: hk_h2 'control_dt' ({params['hk_h2'].control_dt}) must equal the simulator's "
+                          f"physics_dt * substeps ({configs['hk_sim'].control_dt})")
+    return ExperimentConfig(seed, configs["hk_sim"], task, configs["hk_h1"], configs["hk_pre"], h2,
+                            params["hk_h2"].q_table_in, params["hk_h1"].controller,
                             {n: values for n, values in node_params.items() if values})
-

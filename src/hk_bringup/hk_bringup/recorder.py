@@ -9,7 +9,7 @@ from hk_common.topics import TOPICS
 
 from .readiness import RECORDER
 
-TRACE_TOPICS = ("pose", "wheel_velocities", "motor_commands", "b")   # what the trajectory needs
+TRACE_TOPICS = ("pose", "wheel_velocities", "task", "motor_commands", "b")   # what the trajectory needs
 
 
 class Recorder:

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.files import write_atomic
+from hk_common.schedule import Schedule
+from hk_common.task import GoalReferee
 from hk_common.topics import TOPICS, WHEELS
 from hk_h1.controller import save_state
 from hk_h2.qlearning import save_tables
-from hk_h2.schedule import Schedule
-from hk_h2.task import GoalReferee
 
 from .params import ExperimentConfig
 
@@ -40,7 +40,7 @@ def columns(trace: np.ndarray, *names: str) -> np.ndarray:
 def window_stats(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
     """Path length and collisions (contacts begun) in each test window of the trace."""
     out = {}
-    for window, (a, b) in Schedule(cfg.h2, cfg.sim.control_dt).windows.items():
+    for window, (a, b) in Schedule(cfg.task, cfg.sim.control_dt).windows.items():
         part = trace[a:b]
         xy = columns(part, "x", "y")
         contact = part[:, COLUMN["contact"]] > 0
@@ -50,8 +50,9 @@ def window_stats(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
 
 
 def goals_reached(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
-    """The goals reached in each test window (and outside them), refereed from the trace's own poses."""
-    referee = GoalReferee(cfg.h2, cfg.sim.control_dt)
+    """The goals reached in each test window (and outside them), refereed from the trace's own poses by the
+    referee that the simulator's node runs (hk_common.task): what H2 reports of itself plays no part."""
+    referee = GoalReferee(cfg.task, cfg.sim.control_dt)
     for step, x, y in columns(trace, "step", "x", "y"):
         referee.follow(int(step), (x, y))
     return referee.reached
@@ -81,10 +82,10 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
         save_tables(run_dir / "q_tables.json", tables)
     if h1 is not None:
         save_state(run_dir / "h1_state.json", h1)
-    a, b = Schedule(cfg.h2, cfg.sim.control_dt).windows["normal"]
+    a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
     xy = columns(trace[a:b] if len(trace) > a else trace, "x", "y")
     plot_traces(run_dir / "trace.png", cfg.sim, [(f"paradigm {cfg.paradigm}, seed {cfg.seed}: normal test, "
-                                                  f"{summary['goals_normal']} goals", xy)], cfg.h2.reach_radius)
+                                                  f"{summary['goals_normal']} goals", xy)], cfg.task)
     write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
 
 

@@ -4,8 +4,7 @@ and writes the run directory. ``scripts/run_graph.py`` is its command line.
 Isolation: the graph gets a ROS_DOMAIN_ID of its own (given, or the first free one from 100 up, held by a lock
 file for the run) and discovery stays on localhost. Lock-step start: the supervisor calls the simulator's
 ``~/start`` once the DDS graph shows that no first message can be lost (hk_bringup.readiness). The goals of the
-run are counted by a referee of its own from the recorded poses (hk_h2.task.GoalReferee), whatever the H2 node
-reports.
+run are the task referee's (the task topic, from the simulator's node), whatever the H2 node reports of itself.
 """
 from __future__ import annotations
 
@@ -23,9 +22,9 @@ import yaml
 
 from hk_common.config import ConfigError
 from hk_common.discovery import configure_discovery
+from hk_common.paradigms import PARADIGMS
 from hk_common.spin import make_executor
 from hk_common.topics import TOPICS
-from hk_h2.task import GoalReferee
 
 from .graph import load_graph, node_args
 from .params import ExperimentConfig
@@ -34,7 +33,7 @@ from .readiness import SETTLE_S, GraphView, problems
 from .recorder import TRACE_TOPICS, Recorder
 from .results import TRACE_COLUMNS, summarize, trace_row, write_run_dir
 
-POSE_X, POSE_Y = TOPICS["pose"].index("x"), TOPICS["pose"].index("y")      # in a pose message
+TASK = {name: i for i, name in enumerate(TOPICS["task"][1:])}             # entries of a task message
 
 __all__ = ["GraphError", "Supervisor"]
 
@@ -50,7 +49,9 @@ class Supervisor:
         self.gui = gui
         self.namespace, specs = load_graph(graph)
         graph_dir = Path(graph).resolve().parent          # on the node processes' Python path
-        self.nodes = [n for n in specs if cfg.paradigm in n.paradigms]
+        self.paradigm = PARADIGMS[cfg.paradigm]
+        # The framework's nodes (pre, H1, post) run only in the paradigms that use it.
+        self.nodes = [n for n in specs if self.paradigm.framework or not n.framework]
         if composed and any(n.executable for n in self.nodes):
             raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
         self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
@@ -65,9 +66,7 @@ class Supervisor:
         self.newest = -1                # the highest step seen on any topic of the trajectory
         # Lock-step: a run that advances no step for this long has lost a message (or a node hangs): stop it.
         self.stall_timeout = stall_timeout
-        # The goals are counted by a referee of the supervisor's own, from the poses (whatever H2 says of itself).
-        self.referee = GoalReferee(cfg.h2, cfg.sim.control_dt)
-        self.refereed = 0               # the next step whose pose the referee awaits
+        self.reached = {"normal": 0, "defect": 0, "other": 0}     # the referee's counts, as the task topic says
         self.started = self.ended = None
         self.rss_mb = {}
         self.recorded_through = None    # lock-step: the last step the bag holds on every per-step topic
@@ -129,7 +128,7 @@ class Supervisor:
         doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor,
                                                     gui=self.gui)
         doc["/**/hk_h2"]["ros__parameters"]["q_table_out"] = str((self.run_dir / "q_tables.json").resolve())
-        if self.cfg.paradigm != "m":
+        if self.paradigm.framework:
             doc["/**/hk_h1"]["ros__parameters"]["h1_state_out"] = str((self.run_dir / "h1_state.json").resolve())
         path = self.run_dir / "config.yaml"
         path.write_text(yaml.safe_dump(doc, sort_keys=False))
@@ -260,10 +259,10 @@ class Supervisor:
 
     @property
     def needed(self) -> tuple[str, ...]:
-        return TRACE_TOPICS if self.cfg.paradigm != "m" else tuple(t for t in TRACE_TOPICS if t != "b")
+        return tuple(t for t in TRACE_TOPICS if t != "b" or self.paradigm.h2_output == "b")
 
     def report(self, t0: float) -> None:
-        reached = self.referee.reached
+        reached = self.reached
         steps = max(self.newest, 0)
         sim_t = steps * self.cfg.sim.control_dt
         wall = time.perf_counter() - t0
@@ -278,10 +277,8 @@ class Supervisor:
             return
         row[topic] = data[1:]
         self.newest = max(self.newest, step)
-        if topic == "pose" and step == self.refereed:     # one publisher, reliable: the poses come in step order
-            self.referee.follow(step, (data[POSE_X], data[POSE_Y]))
-            self.rows[step]["goal"] = self.referee.task.active
-            self.refereed += 1
+        if topic == "task" and step == self.newest:
+            self.reached = {w: int(data[1 + TASK[f"reached_{w}"]]) for w in self.reached}
 
     # -- outputs -----------------------------------------------------------------------------------------------
     def trace(self) -> np.ndarray:
@@ -290,10 +287,10 @@ class Supervisor:
         through = self.steps if self.recorded_through is None else min(self.steps, self.recorded_through + 1)
         for k in range(through):
             r = self.rows.get(k)
-            if r is None or not all(t in r for t in (*self.needed, "goal")):
+            if r is None or not all(t in r for t in self.needed):
                 break
             rows.append(trace_row(k, r["pose"], r["wheel_velocities"], r["motor_commands"],
-                                  r.get("b", [1.0] * len(r["motor_commands"])), r["goal"]))
+                                  r.get("b", [1.0] * len(r["motor_commands"])), r["task"][TASK["active_goal"]]))
         return np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
 
     def write_outputs(self, wall: float, complete: bool) -> dict:

@@ -15,7 +15,7 @@ def make_video(run_dir: Path, out: Path, speed: float = 10.0, start: float = 0.0
     col = {name: i for i, name in enumerate(TRACE_COLUMNS)}
     t = trace[:, col["time"]]
     part = trace[(t >= start) & (t <= (end if end is not None else t.max() if len(t) else 0))]
-    return render_video(out, cfg.sim, part[:, [col["x"], col["y"], col["yaw"]]], part[:, col["active_goal"]],
-                        cfg.h2.reach_radius, speed=speed,
+    return render_video(out, cfg.sim, cfg.task, part[:, [col["x"], col["y"], col["yaw"]]],
+                        part[:, col["active_goal"]], speed=speed,
                         title=f"{cfg.paradigm}, seed {cfg.seed}" + (f", H1 {cfg.h1_controller}"
                                                                    if cfg.h1_controller != "homeokinetic" else ""))

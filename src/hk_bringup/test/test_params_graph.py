@@ -14,15 +14,23 @@ def write(tmp_path, text, name="p.yaml"):
 
 
 # -- parameters ----------------------------------------------------------------------------------------------------
-def test_goals_set_once_under_the_wildcard_reach_the_arena_and_the_task(tmp_path):
-    cfg = load_experiment(write(tmp_path, "/**:\n  ros__parameters:\n    seed: 4\n    goals: [-8.0, -8.0, 8.0, 8.0]\n"))
-    assert cfg.seed == 4 and cfg.sim.goals == cfg.h2.goals == (-8.0, -8.0, 8.0, 8.0)
+def test_the_task_is_set_once_under_the_wildcard_for_every_node(tmp_path):
+    cfg = load_experiment(write(tmp_path, "/**:\n  ros__parameters:\n    seed: 4\n    goals: [-8.0, -8.0, 8.0, 8.0]\n"
+                                          "    test_defect_end: 1900.0\n"))
+    assert cfg.seed == 4 and cfg.task.goals == (-8.0, -8.0, 8.0, 8.0) and cfg.steps == 19000
     params = cfg.to_params()
-    assert params["/**/hk_sim"]["ros__parameters"]["goals"] == params["/**/hk_h2"]["ros__parameters"]["goals"]
+    assert params["/**"]["ros__parameters"]["goals"] == [-8.0, -8.0, 8.0, 8.0]
+    assert not any("goals" in params[n]["ros__parameters"] for n in params if n != "/**")
+    assert load_experiment(write(tmp_path, "", "empty.yaml")).task == cfg.with_changes(task={
+        "goals": [-10.0, -10.0, 10.0, 10.0, 10.0, -10.0, -10.0, 10.0], "test_defect_end": 1960.0}).task
 
 
 @pytest.mark.parametrize("text, match", [
-    ("/**/hk_h2:\n  ros__parameters:\n    goals: [-8.0, -8.0, 8.0, 8.0]\n", "'goals' differ between hk_sim"),
+    ("/**/hk_h2:\n  ros__parameters:\n    goals: [-8.0, -8.0, 8.0, 8.0]\n", "hk_h2: goals belong to the goal task"),
+    ("/**:\n  ros__parameters:\n    goals: [-20.0, 0.0]\n", "goal 0 at .* outside the arena"),
+    ("/**:\n  ros__parameters:\n    goals: [1.0, 2.0, 3.0]\n", "goals.*multiple of 2"),
+    ("/**/hk_h1:\n  ros__parameters:\n    state_period: -1\n", "node hk_h1: 'state_period' = -1 is out of range"),
+    ("/**/hk_sim:\n  ros__parameters:\n    realtime_factor: 0.0\n", "'realtime_factor' = 0.0 is out of range"),
     ("/**:\n  ros__parameters:\n    gaols: [1.0, 2.0]\n", r"/\*\*: unknown key 'gaols'"),
     ("/**/hk_h1:\n  ros__parameters:\n    state_perod: 5\n", "node hk_h1.*unknown key.*state_perod"),
     ("/**/hk_pre:\n  ros__parameters:\n    initial_b: [1.0, 0.5, 1.0, 1.0]\n", "hk_pre and hk_post must share"),
@@ -46,11 +54,11 @@ def test_node_only_parameters_are_kept_for_the_nodes(tmp_path):
 def test_a_graph_description_resolves_files_beside_it(tmp_path):
     ns, nodes = load_graph(write(tmp_path, "namespace: /robot\nnodes:\n"
                                            "  - {name: hk_sim, module: hk_sim.node}\n"
-                                           "  - {name: hk_h1, module: my_h1.py, paradigms: [p]}\n"
+                                           "  - {name: hk_h1, module: my_h1.py, framework: true}\n"
                                            "  - {name: hk_h2, executable: ./my_h2}\n", "g.yaml"))
     assert ns == "/robot" and [n.name for n in nodes] == ["hk_sim", "hk_h1", "hk_h2"]
     assert nodes[0].module == "hk_sim.node" and nodes[1].module == str(tmp_path / "my_h1.py")
-    assert nodes[1].paradigms == ("p",) and nodes[2].executable == str(tmp_path / "my_h2")
+    assert nodes[1].framework and not nodes[0].framework and nodes[2].executable == str(tmp_path / "my_h2")
 
 
 @pytest.mark.parametrize("text, match", [

@@ -18,14 +18,15 @@ class ConfigError(ValueError):
 
 
 def param(default, description: str, *, lo=None, hi=None, lo_open: bool = False, choices=None,
-          length: int | None = None, multiple_of: int | None = None):
+          length: int | None = None, multiple_of: int | None = None, read_only: bool = False):
     """Declare one configuration field.
 
     lo/hi bound a number (or every entry of a number list); lo_open makes the lower bound strict. choices restricts
     a string. length fixes the length of a list, multiple_of requires its length to be a multiple of a number.
+    read_only: set at start only (a node refuses a run-time change).
     """
     meta = dict(description=description, lo=lo, hi=hi, lo_open=lo_open, choices=choices, length=length,
-                multiple_of=multiple_of)
+                multiple_of=multiple_of, read_only=read_only)
     return dataclasses.field(default=default, metadata=meta)
 
 
@@ -42,6 +43,7 @@ class FieldSpec:
     length: int | None
     multiple_of: int | None
     elem: type = float
+    read_only: bool = False
 
     def describe_range(self) -> str:
         parts = []
@@ -69,7 +71,7 @@ def specs(cls) -> list[FieldSpec]:
         m = f.metadata
         out.append(FieldSpec(f.name, kind, f.default, m.get("description", ""), m.get("lo"), m.get("hi"),
                              m.get("lo_open", False), m.get("choices"), m.get("length"), m.get("multiple_of"),
-                             elem))
+                             elem, m.get("read_only", False)))
     return out
 
 

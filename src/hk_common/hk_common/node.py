@@ -14,8 +14,9 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Float64MultiArray, Header
 
 from . import cdr
-from .config import ConfigError, FieldSpec, specs, updated
-from .joins import STEPPING
+from .config import ConfigError, FieldSpec, build, specs, updated
+from .node_params import NodeParams
+from .task import TaskConfig
 from .topics import TOPICS, BadMessage, check, label
 
 # Lock-step needs every message: reliable and keep-all, so a slow reader (a recorder, a probe) makes the writer
@@ -60,44 +61,34 @@ def descriptor(spec: FieldSpec, read_only: bool = False) -> ParameterDescriptor:
     return d
 
 
+def _value(parameter: Parameter):
+    """A parameter's value as the configuration classes take it (arrays as tuples)."""
+    v = parameter.value
+    return tuple(v) if isinstance(v, (list, tuple)) or hasattr(v, "tolist") else v
+
+
 class HkNode(Node):
     """A node over one core configuration: its parameters are declared from the config's fields (descriptions,
-    ranges), a run-time change is validated by the core's own rules and refused with the reason, or handed to
-    ``on_config``. ``extra`` declares node-only parameters: name -> (default, description[, check]), where
-    check(value) returns what is wrong with a value (at start or in a run-time change), or None. ``config_cls`` may
-    also be a function of the node-only values that returns the class (a node whose core is chosen by a
-    parameter)."""
+    ranges, read-only), a run-time change is validated by the core's own rules and refused with the reason, or
+    handed to ``on_config``. The node-only parameters are declared the same way from ``params_cls`` (NodeParams or
+    a subclass), and with ``task`` the shared goal task's (hk_common.task.TaskConfig, changes to ``on_task``).
+    ``config_cls`` may also be a function of the node-only parameters that returns the class (a node whose core
+    is chosen by a parameter); ``fixed`` names core keys that a node cannot change at run time."""
 
-    def __init__(self, name: str, config_cls, extra: dict | None = None, fixed: Sequence[str] = (), **kwargs):
+    def __init__(self, name: str, config_cls, params_cls: type = NodeParams, task: bool = False,
+                 fixed: Sequence[str] = (), **kwargs):
         super().__init__(name, **kwargs)
-        extra = {"seed": (0, "the run's seed; this node's random stream is derived from it"),
-                 "stepping": ("lockstep", "lockstep: one message per input and step, in order; realtime: latest "
-                                          "values"), **(extra or {})}
-        self._fixed = set(fixed) | {"seed", "stepping"}
-        self._checks = {key: spec[2] for key, spec in extra.items() if len(spec) > 2}
-        for key, (default, text, *_) in extra.items():
-            kind = type(default)
-            self._declare(key, default, ParameterDescriptor(type=_TYPES[kind], description=text,
-                                                            read_only=key in self._fixed))
-        self.extra = {key: self._value(key) for key in extra}
-        for key, rule in self._checks.items():           # the same rule at start as for a run-time change
-            problem = rule(self.extra[key])
-            if problem:
-                raise SystemExit(f"{self.get_fully_qualified_name()}: '{key}' {problem}, got {self.extra[key]!r}")
+        self._fixed = set(fixed)
+        self.params = self._declare_section(params_cls)
         if not isinstance(config_cls, type):
             try:
-                config_cls = config_cls(self.extra)
+                config_cls = config_cls(self.params)
             except ConfigError as err:
                 raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
-        for spec in specs(config_cls):
-            self._declare(spec.name, spec.default, descriptor(spec, read_only=spec.name in self._fixed))
-        values = {s.name: self._value(s.name) for s in specs(config_cls)}
-        try:
-            self.config = updated(config_cls(), values, f"node {name}")
-        except ConfigError as err:
-            raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
-        if self.extra["stepping"] not in STEPPING:
-            raise SystemExit(f"{self.get_fully_qualified_name()}: 'stepping' must be one of {', '.join(STEPPING)}")
+        self.config = self._declare_section(config_cls)
+        self.task = self._declare_section(TaskConfig) if task else None
+        self._owner = {s.name: section for section in ("params", "config", "task")
+                       if getattr(self, section) is not None for s in specs(type(getattr(self, section)))}
         self.rejected = 0
         self.last_rejection = ""
         self._last_warning = 0.0
@@ -110,33 +101,41 @@ class HkNode(Node):
         # Wall-clock period: under simulated time the timer would fire 40 times as often.
         self.create_timer(0.25, self._check_graph, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    def _declare(self, name, default, desc):
-        # (An empty list default is declared untyped by rclpy; an override from the parameters file types it.)
-        self.declare_parameter(name, list(default) if isinstance(default, tuple) else default, desc)
-
-    def _value(self, name):
-        v = self.get_parameter(name).value
-        return tuple(v) if isinstance(v, (list, tuple)) or hasattr(v, "tolist") else v
+    def _declare_section(self, cls):
+        """Declare the fields of configuration class ``cls`` and return its validated instance."""
+        for spec in specs(cls):
+            # (An empty list default is declared untyped by rclpy; an override from the parameters file types it.)
+            default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
+            self.declare_parameter(spec.name, default,
+                                   descriptor(spec, read_only=spec.read_only or spec.name in self._fixed))
+        try:
+            return build(cls, {s.name: _value(self.get_parameter(s.name)) for s in specs(cls)},
+                         f"node {self.get_name()}")
+        except ConfigError as err:
+            raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
 
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
-        changes = {p.name: (tuple(p.value) if isinstance(p.value, (list, tuple)) or hasattr(p.value, "tolist")
-                            else p.value) for p in params}
-        core = {k: v for k, v in changes.items() if k not in self.extra}
-        for key, v in changes.items():
-            problem = self._checks[key](v) if key in self._checks else None
-            if problem:
-                return SetParametersResult(successful=False, reason=f"'{key}' {problem}, got {v!r}")
+        grouped: dict[str, dict] = {}
+        for p in params:
+            grouped.setdefault(self._owner[p.name], {})[p.name] = _value(p)
         try:
-            new = updated(self.config, core, self.get_name()) if core else self.config
-            self.on_config(new, core)
+            new = {section: updated(getattr(self, section), changes, self.get_name())
+                   for section, changes in grouped.items()}
+            if "config" in new:
+                self.on_config(new["config"], grouped["config"])
+            if "task" in new:
+                self.on_task(new["task"], grouped["task"])
         except (ConfigError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
-        self.config = new
-        self.extra.update({k: v for k, v in changes.items() if k in self.extra})
+        for section, value in new.items():
+            setattr(self, section, value)
         return SetParametersResult(successful=True)
 
     def on_config(self, new_config, changes: dict) -> None:
         """Apply a validated change to the core; raise ConfigError to refuse it."""
+
+    def on_task(self, new_task, changes: dict) -> None:
+        """Apply a validated change of the goal task (reach radius, training goal period)."""
 
     def _check_graph(self) -> None:
         """Every input topic must have one publisher (a second one is foreign: in lock-step its messages would

@@ -16,12 +16,13 @@ RIGHT_WHEELS = [i for i, w in enumerate(WHEELS) if w.endswith("r")]
 TOPICS = {
     "wheel_velocities": ("step",) + WHEELS,                        # x^R, sim -> pre, h2
     "pose": ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "contact", "defect"),  # sim -> h2
+    # the referee of the goal task (in the simulator's node), sim -> h2: the goal to steer to, and what is reached
+    "task": ("step", "active_goal", "reached_normal", "reached_defect", "reached_other", "distance"),
     "sensors_c": ("step",) + WHEELS,                               # x^C, pre -> h1
     "motors_c": ("step",) + WHEELS,                                # y^C, h1 -> post
     "motor_commands": ("step",) + WHEELS,                          # y^R, post (or h2 in paradigm m) -> sim
     "b": ("step",) + tuple(f"b_{w}" for w in WHEELS),              # b, h2 -> pre, post
-    "h2_status": ("step", "active_goal", "reached_normal", "reached_defect", "reached_other", "state", "action",
-                  "reward", "phase", "learning_rate", "exploration", "distance"),
+    "h2_status": ("step", "state", "action", "reward", "phase", "learning_rate", "exploration"),
     "h1_state": ("step", "E") + tuple(f"C_{w}" for w in WHEELS) + tuple(f"A_{w}" for w in WHEELS),
 }
 

@@ -16,22 +16,18 @@ from hk_common.spin import spin_node
 from hk_common.topics import WHEELS
 
 from .controller import save_state
-from .controllers import CONTROLLERS, controller_class
+from .controllers import CONTROLLERS, H1NodeParams
 
 
 class H1Node(HkNode):
     def __init__(self, **kwargs):
-        super().__init__("hk_h1", lambda extra: controller_class(extra["controller"]).Config, extra={
-            "state_period": (10, "publish h1_state every this many steps (0: never)",
-                             lambda v: None if v >= 0 else "must not be negative"),
-            "controller": ("homeokinetic", f"the controller this node runs: {', '.join(CONTROLLERS)}"),
-            "h1_state_out": ("", "where to save the controller's state at shutdown (empty: not saved)")},
-            fixed=("controller", "h1_state_out", *{k for cls in CONTROLLERS.values() for k in cls.FIXED}), **kwargs)
-        cls = CONTROLLERS[self.extra["controller"]]
-        self.controller = cls(len(WHEELS), len(WHEELS), derive_rng(self.extra["seed"], "h1"), self.config)
+        super().__init__("hk_h1", lambda params: CONTROLLERS[params.controller].Config, H1NodeParams,
+                         fixed={k for cls in CONTROLLERS.values() for k in cls.FIXED}, **kwargs)
+        cls = CONTROLLERS[self.params.controller]
+        self.controller = cls(len(WHEELS), len(WHEELS), derive_rng(self.params.seed, "h1"), self.config)
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
-        self.join = make_join(self.extra["stepping"], 1, self.act)
+        self.join = make_join(self.params.stepping, 1, self.act)
         self.subscribe("sensors_c", lambda step, x: self.reject_if(self.join.push(0, step, x)))
 
     def on_config(self, new_config, changes) -> None:
@@ -40,14 +36,14 @@ class H1Node(HkNode):
     def act(self, step: int, inputs) -> None:
         y = self.controller.step(np.asarray(inputs[0]))
         self.pub_motors.send(step, y)
-        period = self.extra["state_period"]
+        period = self.params.state_period
         if period > 0 and step % period == 0:
             state = self.controller.state()
             self.pub_state.send(step, [state["E"], *np.diag(state["C"]), *np.diag(state["A"])])
 
     def close(self) -> None:
-        if self.extra["h1_state_out"]:
-            save_state(self.extra["h1_state_out"], self.controller)
+        if self.params.h1_state_out:
+            save_state(self.params.h1_state_out, self.controller)
 
 
 NODE = H1Node  # what a composed graph (hk_bringup.container) instantiates

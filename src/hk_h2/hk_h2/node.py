@@ -1,72 +1,66 @@
-"""ROS 2 node of H2: pose and x^R of step k -> b_k (paradigms p, h) or the wheel commands (paradigm m), and its
-status. Q-tables are loaded from q_table_in at start and saved to q_table_out at shutdown."""
+"""ROS 2 node of H2: the pose, x^R and the active goal (the task topic) of step k -> b_k (paradigms p, h, s) or
+the wheel commands (paradigm m), and its status. Q-tables are loaded from q_table_in at start and saved to
+q_table_out at shutdown."""
 from __future__ import annotations
 
 import numpy as np
 
 from hk_common.joins import make_join
 from hk_common.node import HkNode
+from hk_common.schedule import PHASES
 from hk_common.seeding import derive_rng
 from hk_common.spin import spin_node
 from hk_common.topics import TOPICS
 
-from .goal_controller import GoalController, H2Config
+from .config import H2Config, H2NodeParams
+from .goal_controller import GoalController
 from .qlearning import QTableError, load_tables, save_tables
-from .schedule import PHASES, SCHEDULE_KEYS
 
-# x, y, yaw among the pose topic's values (which follow its step)
+# Entries among a topic's values (which follow its step)
 _X = TOPICS["pose"].index("x") - 1
 POSE_XY_YAW = slice(_X, _X + 3)
-FIXED = ("paradigm", "goals", "b_actions", "motor_actions", "tick_steps", "learning", *SCHEDULE_KEYS)
+ACTIVE_GOAL = TOPICS["task"].index("active_goal") - 1
+STATUS = TOPICS["h2_status"][1:]
 
 
 class H2Node(HkNode):
     def __init__(self, **kwargs):
-        super().__init__("hk_h2", H2Config, extra={
-            "control_dt": (0.1, "length of one control step in s (the simulator's physics_dt * substeps)"),
-            "q_table_in": ("", "Q-table file to start from (empty: the diagonal prior)"),
-            "q_table_out": ("", "where to save the Q-tables at shutdown (empty: not saved)"),
-        }, fixed=FIXED + ("control_dt", "q_table_in", "q_table_out"), **kwargs)
+        super().__init__("hk_h2", H2Config, H2NodeParams, task=True, **kwargs)
         tables = None
-        if self.extra["q_table_in"]:
+        if self.params.q_table_in:
             try:
-                tables = load_tables(self.extra["q_table_in"], len(self.config.goals) // 2)
+                tables = load_tables(self.params.q_table_in, len(self.task.goal_points))
             except QTableError as err:
                 raise SystemExit(f"hk_h2: {err}") from None
-        self.h2 = GoalController(self.config, self.extra["control_dt"], derive_rng(self.extra["seed"], "h2"),
+        self.h2 = GoalController(self.config, self.task, self.params.control_dt, derive_rng(self.params.seed, "h2"),
                                  tables)
-        self.paradigm = self.config.paradigm
-        self.pub_out = self.publisher("motor_commands" if self.paradigm == "m" else "b")
+        self.pub_out = self.publisher(self.h2.kind.h2_output)
         self.pub_status = self.publisher("h2_status")
-        self.join = make_join(self.extra["stepping"], 2, self.act)
-        self.subscribe("pose", lambda step, v: self.reject_if(self.join.push(0, step, v)))
-        self.subscribe("wheel_velocities", lambda step, v: self.reject_if(self.join.push(1, step, v)))
+        self.join = make_join(self.params.stepping, 3, self.act)
+        # The task first: the simulator publishes it last of a step, so in real time it triggers the answer.
+        for i, topic in enumerate(("task", "pose", "wheel_velocities")):
+            self.subscribe(topic, lambda step, v, i=i: self.reject_if(self.join.push(i, step, v)))
 
     def on_config(self, new_config, changes) -> None:
         self.h2.set_params(changes)
 
     def act(self, step: int, inputs) -> None:
-        pose, wheel = inputs
-        if wheel is None:
-            return                  # real time: no wheel reading yet
+        task, pose, wheel = inputs
+        if pose is None or wheel is None:
+            return                  # real time: no pose or wheel reading yet
         try:
-            decision = self.h2.step(step, np.asarray(pose[POSE_XY_YAW]), np.asarray(wheel))
+            decision = self.h2.step(step, np.asarray(pose[POSE_XY_YAW]), np.asarray(wheel), task[ACTIVE_GOAL])
         except ValueError as err:
             self.reject(str(err))
             return
-        if self.paradigm == "m":
-            self.pub_out.send(step, decision.motors)
-        else:
-            self.pub_out.send(step, decision.b)
-        st = self.h2.status()
-        self.pub_status.send(step, [
-            st["active_goal"], st["reached_normal"], st["reached_defect"], st["reached_other"], st["state"],
-            st["action"], st["reward"], PHASES.index(st["phase"]), st["learning_rate"], st["exploration"],
-            st["distance"]])
+        self.pub_out.send(step, decision.motors if decision.motors is not None else decision.b)
+        status = self.h2.status()
+        status["phase"] = PHASES.index(status["phase"])
+        self.pub_status.send(step, [status[name] for name in STATUS])
 
     def close(self) -> None:
-        if self.extra["q_table_out"]:
-            save_tables(self.extra["q_table_out"], self.h2.tables)
+        if self.params.q_table_out:
+            save_tables(self.params.q_table_out, self.h2.tables)
 
 
 NODE = H2Node  # what a composed graph (hk_bringup.container) instantiates

@@ -1,16 +1,8 @@
-"""The goal task (docs/experiment.md, H2): goals in serial order, reached within a radius, the angle H2 steers by,
-its states and reward, and the referee that follows the task from the robot's pose alone.
-
-H2 follows the task with a GoalReferee to know its goal; the graph's supervisor runs one of its own on the
-recorded poses, so that the goals a run reports do not depend on what the H2 node (the project's or a user's)
-says about itself. Imports no rclpy."""
+"""The task as H2 sees it (docs/experiment.md, H2): the angle to a goal it steers by, its states and its reward.
+(Which goal is active, and which are reached, the referee says: hk_common.task.) Imports no rclpy."""
 from __future__ import annotations
 
 import math
-
-import numpy as np
-
-from .schedule import Schedule
 
 
 def sign(v: float) -> float:
@@ -60,49 +52,3 @@ def angle_reward(alpha: float, alpha_old: float, on_target: float, drift: float)
     if alpha < -drift and alpha < alpha_old:
         r -= 1.0
     return r
-
-
-class GoalSequence:
-    """Goals visited in serial order 0, 1, 2, ..., 0; the active one advances when reached or when forced."""
-
-    def __init__(self, goals, reach_radius: float):
-        self.goals = np.asarray(goals, dtype=float).reshape(-1, 2)
-        self.reach_radius = reach_radius
-        self.active = 0
-
-    def distance(self, pose) -> float:
-        gx, gy = self.goals[self.active]
-        return math.hypot(gx - pose[0], gy - pose[1])
-
-    def advance(self) -> None:
-        self.active = (self.active + 1) % len(self.goals)
-
-
-class GoalReferee:
-    """Goals in serial order, reached within ``reach_radius``; while training the goal also advances every
-    ``training_goal_period`` seconds. Fed one pose per control step, in step order."""
-
-    def __init__(self, cfg, dt: float):
-        self.schedule, self.dt = Schedule(cfg, dt), dt
-        self.task = GoalSequence(cfg.goals, cfg.reach_radius)
-        self.training_goal_period = cfg.training_goal_period
-        self.goal_since = 0
-        self.reached = {"normal": 0, "defect": 0, "other": 0}
-        self.distance = math.nan
-
-    def configure(self, cfg) -> None:
-        """Take a run-time change of the reach radius or the training goal period."""
-        self.task.reach_radius = cfg.reach_radius
-        self.training_goal_period = cfg.training_goal_period
-
-    def follow(self, step: int, pose) -> None:
-        """The robot is at ``pose`` (x, y, ...) at control step ``step``."""
-        forced = (self.schedule.training(step)
-                  and (step - self.goal_since) * self.dt >= self.training_goal_period)
-        self.distance = self.task.distance(pose)
-        if self.distance < self.task.reach_radius:
-            self.reached[self.schedule.window(step) or "other"] += 1
-        elif not forced:
-            return
-        self.task.advance()
-        self.goal_since = step

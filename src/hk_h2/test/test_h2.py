@@ -1,4 +1,4 @@
-"""H2: angle, state, reward, Q-learning, schedule, Q-table files, the goal task."""
+"""H2: angle, state, reward, Q-learning, Q-table files, the paradigms' outputs."""
 import json
 import math
 
@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from hk_common.config import ConfigError, build
-from hk_h2.goal_controller import GoalController, H2Config
+from hk_common.task import TaskConfig
+from hk_h2.config import H2Config
+from hk_h2.goal_controller import GoalController
 from hk_h2.qlearning import QTable, QTableError, load_tables, save_tables
-from hk_h2.schedule import Schedule
 from hk_h2.task import angle_reward, angle_state, goal_in_robot_frame, motion_angle, sign
 
 
@@ -79,65 +80,41 @@ def test_q_table_prior_update_and_selection():
     assert set(picks) == {0, 1, 2}
 
 
-def test_decayed_schedule_values():
-    cfg = build(H2Config)
-    s = Schedule(cfg, 0.1)
-    assert s.phase(599) == "h1_only" and s.phase(600) == "learning"
-    assert s.rates(1000, 0.1, 0.9, 0.5) == (0.1, 0.9)
-    # 4350 steps = 435 s: a quarter into the decay from 360 s to 660 s -> f = 0.75
-    rate, explore = s.rates(4350, 0.1, 0.9, 0.5)
-    assert rate == pytest.approx(0.075) and explore == pytest.approx(0.375)
-    assert s.rates(6600, 0.1, 0.9, 0.5) == (0.0, 0.0) and s.phase(6600) == "frozen"
-    assert s.window(6599) is None and s.window(6600) == "normal" and s.window(12599) == "normal"
-    assert s.window(12600) is None and s.window(13600) == "defect" and s.window(19599) == "defect"
-    assert s.steps == 19600
+NO_H1_PHASE = build(TaskConfig, {"h1_only_end": 0.0})
 
 
 def test_every_table_learns_from_the_shared_action_and_only_the_active_one_chooses():
-    cfg = build(H2Config, {"h1_only_end": 0.0})
-    h2 = GoalController(cfg, 0.1, np.random.default_rng(0))
+    h2 = GoalController(build(H2Config), NO_H1_PHASE, 0.1, np.random.default_rng(0))
     wheel = np.array([0.5, 0.5, 0.5, 0.5])
-    h2.step(0, np.array([0.0, 0.0, 0.0]), wheel)            # tick: states stored, an action chosen
+    h2.step(0, np.array([0.0, 0.0, 0.0]), wheel, 0)         # tick: states stored, an action chosen
     first = h2.action
-    h2.step(1, np.array([0.1, 0.0, 0.0]), wheel)            # no tick (every 2nd step)
+    h2.step(1, np.array([0.1, 0.0, 0.0]), wheel, 0)         # no tick (every 2nd step)
     assert h2.action == first
-    h2.step(2, np.array([0.2, 0.0, 0.3]), wheel)            # tick: all four tables learn (state, first action)
+    h2.step(2, np.array([0.2, 0.0, 0.3]), wheel, 0)         # tick: all four tables learn (state, first action)
     for table in h2.tables:
         assert table.visits.sum() == 1
         assert table.visits[:, first].sum() == 1
     assert len({tuple(np.argwhere(t.visits)[0]) for t in h2.tables}) >= 2   # each from its own goal's state
 
 
-def test_goal_reached_advances_and_counts_only_in_a_test_window():
-    cfg = build(H2Config)
-    h2 = GoalController(cfg, 0.1, np.random.default_rng(0))
-    at_goal0 = np.array([-10.0, -10.5, 0.0])
-    h2.step(6000, at_goal0, np.ones(4))                     # training: counted as "other"
-    assert h2.task.active == 1 and h2.reached == {"normal": 0, "defect": 0, "other": 1}
-    h2.step(7000, np.array([10.0, 10.0, 0.0]), np.ones(4))  # goal 1 in the normal test
-    h2.step(14000, np.array([10.0, -9.0, 0.0]), np.ones(4))  # goal 2 in the defective test
-    assert h2.reached == {"normal": 1, "defect": 1, "other": 1} and h2.task.active == 3
+def test_the_active_goal_comes_from_outside_and_picks_the_table():
+    pose, wheel = np.array([0.0, 0.0, 0.0]), np.ones(4)
+    h2 = GoalController(build(H2Config), NO_H1_PHASE, 0.1, np.random.default_rng(0))
+    h2.tables[2].q[:] = [[0, 0, 5], [0, 0, 5], [0, 0, 5]]    # goal 2's table: always turn right
+    h2.cfg = build(H2Config, {"exploration": 0.0})
+    h2.step(0, pose, wheel, 2)
+    assert h2.active == 2 and h2.action == 2
+    with pytest.raises(ValueError, match="not one of the 4 goals"):
+        h2.step(1, pose, wheel, 4)
     with pytest.raises(ValueError, match="steps must increase"):
-        h2.step(14000, at_goal0, np.ones(4))
-
-
-def test_training_advances_the_goal_after_its_period():
-    h2 = GoalController(build(H2Config), 0.1, np.random.default_rng(0))
-    far = np.array([0.0, 0.0, 0.0])
-    for k in range(0, 1001):
-        h2.step(k, far, np.ones(4))
-    assert h2.task.active == 2                              # at 50 s and at 100 s
-    h2.step(7000, far, np.ones(4))
-    h2.step(7600, far, np.ones(4))                          # frozen: no forced switching
-    assert h2.task.active == 2
+        h2.step(0, pose, wheel, 0)
 
 
 def test_paradigm_outputs():
     pose, wheel = np.array([0.0, 0.0, 0.0]), np.ones(4)
     for paradigm, key in (("p", "b"), ("h", "b"), ("m", "motors")):
-        h2 = GoalController(build(H2Config, {"paradigm": paradigm, "h1_only_end": 0.0}), 0.1,
-                            np.random.default_rng(1))
-        d = h2.step(0, pose, wheel)
+        h2 = GoalController(build(H2Config, {"paradigm": paradigm}), NO_H1_PHASE, 0.1, np.random.default_rng(1))
+        d = h2.step(0, pose, wheel, 0)
         out = getattr(d, key)
         assert out is not None and out.shape == (4,)
         if paradigm == "h":
@@ -190,10 +167,10 @@ def test_bad_h2_config_is_refused():
         build(H2Config, {"paradigm": "x"})
     with pytest.raises(ConfigError, match="b_actions"):
         build(H2Config, {"b_actions": [0.0] * 12})
-    with pytest.raises(ConfigError, match="constant_end"):
-        build(H2Config, {"constant_end": 700.0})
-    h2 = GoalController(build(H2Config), 0.1, np.random.default_rng(0))
+    with pytest.raises(ConfigError, match="unknown key"):
+        build(H2Config, {"goals": [0.0, 0.0]})             # the task's, not H2's
+    h2 = GoalController(build(H2Config), TaskConfig(), 0.1, np.random.default_rng(0))
     with pytest.raises(ConfigError, match="only be set at start"):
-        h2.set_params({"goals": [0.0, 0.0]})
+        h2.set_params({"b_actions": [1.0] * 12})
     h2.set_params({"exploration": 0.2})
     assert h2.cfg.exploration == 0.2

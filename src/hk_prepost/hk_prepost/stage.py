@@ -19,7 +19,7 @@ class PrePostStage(HkNode):
         super().__init__(name, PrePostConfig, fixed=("motors", "sensor_map", "initial_b"), **kwargs)
         self.prepost = self.config.make()
         self.last_b = self.prepost.b
-        self.join = make_join(self.extra["stepping"], 2, self.process, offsets=[0, b_offset],
+        self.join = make_join(self.params.stepping, 2, self.process, offsets=[0, b_offset],
                               initial=[None, self.prepost.b])
         self.subscribe(data_topic, lambda step, v: self.reject_if(self.join.push(0, step, v)))
         self.subscribe("b", self.on_b)

@@ -21,8 +21,8 @@ def _boxes(cfg: SimConfig) -> list[tuple[tuple[float, float, float], tuple[float
     return walls + obstacles
 
 
-def build_arena(client: int, cfg: SimConfig) -> int:
-    """Create ground, walls, obstacles and goal markers in ``client``; return the ground's id.
+def build_arena(client: int, cfg: SimConfig, goals=()) -> int:
+    """Create ground, walls, obstacles and markers at ``goals`` ((x, y) pairs) in ``client``; return the ground's id.
 
     Every box is a body of its own: one compound body would span the whole arena, so the broad phase would pair
     it with the robot at every step and the narrow phase would test all its boxes (several times slower).
@@ -36,6 +36,6 @@ def build_arena(client: int, cfg: SimConfig) -> int:
         p.createMultiBody(0, shape, visual, basePosition=centre, physicsClientId=client)
     marker = p.createVisualShape(p.GEOM_SPHERE, radius=GOAL_MARKER_RADIUS, rgbaColor=(0.1, 0.7, 0.2, 0.8),
                                  physicsClientId=client)
-    for gx, gy in cfg.goal_points:
+    for gx, gy in goals:
         p.createMultiBody(0, -1, marker, basePosition=(gx, gy, GOAL_MARKER_RADIUS), physicsClientId=client)
     return ground

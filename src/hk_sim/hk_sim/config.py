@@ -4,7 +4,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from hk_common.config import ConfigError, param
-from hk_common.paper import PAPER_GOALS
+from hk_common.node_params import NodeParams
 
 # The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
 # centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
@@ -18,8 +18,6 @@ class SimConfig:
     arena_size: float = param(32.0, "inner side of the square arena in m", lo=2.0, hi=1000.0)
     wall_thickness: float = param(0.2, "wall thickness in m", lo=0.01, hi=10.0)
     wall_height: float = param(0.5, "wall height in m", lo=0.05, hi=10.0)
-    goals: tuple[float, ...] = param(PAPER_GOALS, "goal positions x0, y0, x1, y1, ... in m (markers only, "
-                                     "no collision)", multiple_of=2)
     obstacles_on: bool = param(False, "place the obstacle boxes of the authors' archived code (the paper's arena "
                                "is open)")
     obstacles: tuple[float, ...] = param(PAPER_OBSTACLES, "obstacle boxes cx, cy, sx, sy, ... in m",
@@ -50,10 +48,6 @@ class SimConfig:
         return self.physics_dt * self.substeps
 
     @property
-    def goal_points(self) -> list[tuple[float, float]]:
-        return list(zip(self.goals[0::2], self.goals[1::2]))
-
-    @property
     def obstacle_boxes(self) -> list[tuple[float, float, float, float]]:
         if not self.obstacles_on:
             return []
@@ -62,11 +56,9 @@ class SimConfig:
 
     def validate(self) -> None:
         half = self.arena_size / 2
-        for name, (x, y) in [("start", (self.start_x, self.start_y))] + [
-                (f"goal {i}", g) for i, g in enumerate(self.goal_points)]:
-            if abs(x) >= half or abs(y) >= half:
-                raise ConfigError(f"'{'goals' if name != 'start' else 'start_x/start_y'}': {name} at "
-                                  f"({x:g}, {y:g}) lies outside the arena (inner half-size {half:g} m)")
+        if abs(self.start_x) >= half or abs(self.start_y) >= half:
+            raise ConfigError(f"'start_x/start_y': the start at ({self.start_x:g}, {self.start_y:g}) lies outside "
+                              f"the arena (inner half-size {half:g} m)")
         for i, (cx, cy, sx, sy) in enumerate(self.obstacle_boxes):
             if sx <= 0 or sy <= 0:
                 raise ConfigError(f"'obstacles': box {i} has a non-positive size ({sx:g} x {sy:g})")
@@ -74,3 +66,12 @@ class SimConfig:
                 raise ConfigError(f"'obstacles': box {i} at ({cx:g}, {cy:g}) reaches outside the arena")
             if abs(self.start_x - cx) < sx / 2 + 0.5 and abs(self.start_y - cy) < sy / 2 + 0.5:
                 raise ConfigError(f"'obstacles': box {i} overlaps the start position")
+
+
+@dataclass(frozen=True)
+class SimNodeParams(NodeParams):
+    """The simulator node's parameters beyond SimConfig."""
+    realtime_factor: float = param(1.0, "real-time stepping: simulated seconds per wall-clock second", lo=0.0,
+                                   hi=1e6, lo_open=True)
+    max_steps: int = param(0, "stop stepping after this many control steps (0: never)", lo=0, read_only=True)
+    gui: bool = param(False, "open the pybullet window (needs a display)", read_only=True)

@@ -1,4 +1,5 @@
-"""ROS 2 bridge of the simulator: subscribes y^R, steps the world, publishes x^R, the pose and /clock.
+"""ROS 2 bridge of the simulator: subscribes y^R, steps the world, publishes x^R, the pose and /clock, and the
+goal task's referee (hk_common.task) on the task topic: the active goal and the goals reached, from the pose.
 
 Lock-step (default): nothing moves until ``~/start`` is called; then step k's observation is published and the
 world steps only when the motor command of step k has arrived. Real-time: a timer steps the world at
@@ -7,18 +8,17 @@ previous one is held.
 """
 from __future__ import annotations
 
-import math
-
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
-from hk_common.config import specs
+from hk_common.config import ConfigError, specs
 from hk_common.node import HkNode
 from hk_common.seeding import derive_seed
 from hk_common.spin import spin_node
+from hk_common.task import GoalReferee
 
-from .config import SimConfig
-from .world import CommandError, Simulator
+from .config import SimConfig, SimNodeParams
+from .world import WHEELS, CommandError, Simulator
 
 RUNTIME_KEYS = {"defect_time"}
 
@@ -26,15 +26,16 @@ RUNTIME_KEYS = {"defect_time"}
 class SimNode(HkNode):
     def __init__(self, **kwargs):
         fixed = [s.name for s in specs(SimConfig) if s.name not in RUNTIME_KEYS]
-        super().__init__("hk_sim", SimConfig, extra={
-            "realtime_factor": (1.0, "real-time stepping: simulated seconds per wall-clock second",
-                                lambda v: None if 0 < v < math.inf else "must be a positive finite number"),
-            "max_steps": (0, "stop stepping after this many control steps (0: never)"),
-            "gui": (False, "open the pybullet window (needs a display)"),
-        }, fixed=fixed + ["max_steps", "gui"], **kwargs)
-        self.sim = Simulator(self.config, gui=self.extra["gui"])
+        super().__init__("hk_sim", SimConfig, SimNodeParams, task=True, fixed=fixed, **kwargs)
+        try:
+            self.task.check_inside(self.config.arena_size / 2)
+        except ConfigError as err:
+            raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
+        self.sim = Simulator(self.config, self.task.goal_points, gui=self.params.gui)
+        self.referee = GoalReferee(self.task, self.config.control_dt)
         self.pub_wheels = self.publisher("wheel_velocities")
         self.pub_pose = self.publisher("pose")
+        self.pub_task = self.publisher("task")
         self.pub_clock = self.create_publisher(Clock, "/clock", 10)
         self.subscribe("motor_commands", self.on_command)
         self.create_service(Trigger, "~/start", self.on_start)
@@ -46,27 +47,32 @@ class SimNode(HkNode):
     def on_config(self, new_config, changes) -> None:
         self.sim.cfg = new_config
 
+    def on_task(self, new_task, changes) -> None:
+        self.referee.configure(new_task)
+
     def on_start(self, request, response):
         if self.obs is not None:
             response.success, response.message = False, "already running"
             return response
-        self.obs = self.sim.reset(derive_seed(self.extra["seed"], "sim"))
+        self.obs = self.sim.reset(derive_seed(self.params.seed, "sim"))
         self.publish_observation()
-        if self.extra["stepping"] == "realtime":
-            self.timer = self.create_timer(self.config.control_dt / self.extra["realtime_factor"], self.on_tick)
-        response.success, response.message = True, f"started, seed {self.extra['seed']}"
+        if self.params.stepping == "realtime":
+            self.timer = self.create_timer(self.config.control_dt / self.params.realtime_factor, self.on_tick)
+        response.success, response.message = True, f"started, seed {self.params.seed}"
         return response
 
     def publish_observation(self) -> None:
         o = self.obs
         self.pub_wheels.send(o.step, o.wheel)
         self.pub_pose.send(o.step, o.pose_values())
+        self.referee.follow(o.step, o.pose)
+        self.pub_task.send(o.step, self.referee.values())
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = int(o.time), int(round((o.time % 1.0) * 1e9)) % 1_000_000_000
         self.pub_clock.publish(msg)
 
     def finished(self) -> bool:
-        return 0 < self.extra["max_steps"] <= self.obs.step
+        return 0 < self.params.max_steps <= self.obs.step
 
     def advance(self, command) -> None:
         try:
@@ -83,7 +89,7 @@ class SimNode(HkNode):
         if self.obs is None:
             self.reject(f"motor command for step {step} before start")
             return
-        if self.extra["stepping"] == "realtime":
+        if self.params.stepping == "realtime":
             self.latest = (step, command)
             return
         if step != self.obs.step:
@@ -98,11 +104,11 @@ class SimNode(HkNode):
             return
         if self.latest is None or self.latest[0] != self.obs.step:
             self.misses += 1      # no command for this step yet: hold the last one
-        command = self.latest[1] if self.latest is not None else [0.0] * 4
+        command = self.latest[1] if self.latest is not None else [0.0] * WHEELS
         self.advance(command)
 
     def close(self) -> None:
-        if self.extra["stepping"] == "realtime":
+        if self.params.stepping == "realtime":
             self.get_logger().info(f"late commands held over: {self.misses}")
         self.sim.close()
 

@@ -13,6 +13,8 @@ import numpy as np
 import pybullet as p
 from PIL import Image, ImageDraw
 
+from hk_common.task import TaskConfig
+
 from .config import SimConfig
 from .robot import RIDE_HEIGHT
 from .world import Simulator
@@ -43,7 +45,7 @@ class TopDownCamera:
         return Image.fromarray(np.reshape(rgba, (self.size, self.size, 4))[:, :, :3].astype(np.uint8))
 
 
-def render_video(path: Path, cfg: SimConfig, poses: np.ndarray, active_goals: np.ndarray, reach_radius: float,
+def render_video(path: Path, cfg: SimConfig, task: TaskConfig, poses: np.ndarray, active_goals: np.ndarray,
                  fps: int = 20, speed: float = 10.0, size: int = 480, title: str = "") -> int:
     """Write ``path`` (.mp4, H.264) from poses (x, y, yaw per control step) and the active goal of each step;
     ``speed`` simulated seconds per video second. Returns the number of frames written."""
@@ -51,18 +53,18 @@ def render_video(path: Path, cfg: SimConfig, poses: np.ndarray, active_goals: np
     if len(poses) == 0:
         raise ValueError("no poses to render")
     every = max(1, round(speed / fps / cfg.control_dt))
-    goals = np.array(cfg.goal_points)
+    goals = np.array(task.goal_points)
     path = Path(path)
     tmp = path.with_name(f".{path.name}.tmp.mp4")
     writer = imageio_ffmpeg.write_frames(str(tmp), (size, size), fps=fps, quality=7, macro_block_size=16)
     writer.send(None)
     frames, done = 0, False
     try:
-        with Simulator(cfg) as sim:
+        with Simulator(cfg, task.goal_points) as sim:
             sim.reset(0)
             camera = TopDownCamera(cfg, size)
             trail_px = camera.pixels(poses[:, :2])
-            ring_px = float(np.ptp(camera.pixels(np.array([[0.0, 0.0], [reach_radius, 0.0]]))[:, 0]))
+            ring_px = float(np.ptp(camera.pixels(np.array([[0.0, 0.0], [task.reach_radius, 0.0]]))[:, 0]))
             for k in range(0, len(poses), every):
                 x, y, yaw = poses[k]
                 p.resetBasePositionAndOrientation(sim.robot, (x, y, RIDE_HEIGHT),

@@ -67,8 +67,9 @@ def drive(client: int, contacts: SlipContacts, target_rates: list[float], subste
 class Simulator:
     """pybullet world of one robot. DIRECT (headless) by default; ``gui=True`` needs a display."""
 
-    def __init__(self, cfg: SimConfig | None = None, gui: bool = False):
+    def __init__(self, cfg: SimConfig | None = None, goals=(), gui: bool = False):
         self.cfg = cfg or SimConfig()
+        self.goals = list(goals)           # (x, y) of each goal marker (visual only)
         if gui and not os.environ.get("DISPLAY"):
             raise RuntimeError("the pybullet GUI needs a display (DISPLAY is not set); run headless instead")
         self.client = p.connect(p.GUI if gui else p.DIRECT)
@@ -85,7 +86,7 @@ class Simulator:
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0, physicsClientId=c)
-        self.ground = build_arena(c, cfg)
+        self.ground = build_arena(c, cfg, self.goals)
         self.robot = build_robot(c, cfg.start_x, cfg.start_y, cfg.start_yaw)
         self.contacts = SlipContacts(c, self.robot, WHEELS, wheel=Surface(
             cfg.wheel_roughness * cfg.surface_roughness, cfg.wheel_slip + cfg.surface_slip), body=Surface(

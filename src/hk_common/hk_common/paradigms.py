@@ -1,0 +1,26 @@
+"""The paradigms of the experiment and everything that differs between them, in one table. Imports no rclpy.
+
+The paper compares three ways to reach the goals (docs/experiment.md); a fourth shows that any method can set b.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+POLICIES = ("q_learning", "steering_rule", "none")
+
+
+@dataclass(frozen=True)
+class Paradigm:
+    description: str
+    framework: bool         # H1 runs inside the pre-/post-processing (the graph's hk_pre, hk_h1, hk_post)
+    h2_output: str          # the topic H2 publishes every step: b, or the wheel commands themselves
+    policy: str             # how H2 picks its output on its ticks: one of POLICIES (none: b stays 1)
+
+
+PARADIGMS = {
+    "p": Paradigm("Q-learning over b (the paper's framework)", True, "b", "q_learning"),
+    "m": Paradigm("Q-learning over motor primitives sent to the wheels directly (no H1)", False, "motor_commands",
+                  "q_learning"),
+    "h": Paradigm("pure homeokinesis: no H2 actions, b = 1; the goals are still counted", True, "b", "none"),
+    "s": Paradigm("no learning: a steering rule sets b from the goal angle", True, "b", "steering_rule"),
+}
