@@ -11,20 +11,21 @@ import csv
 import sys
 from pathlib import Path
 
-from hk_bringup.bag import BagError, read_arrays
-from hk_common.topics import TOPICS
+from hk_bringup.bag import BagError, read_arrays, run_layouts
+from hk_common.config import ConfigError
 
 
 def export(bag_dir: Path, out: Path, recover: bool = False) -> dict[str, int]:
     """Write the CSV files; return the number of rows per topic, and under 'malformed' the messages that did not
     fit their topic's layout (left out)."""
-    arrays, malformed = read_arrays(bag_dir, TOPICS, recover)
+    layouts = run_layouts(bag_dir)
+    arrays, malformed = read_arrays(bag_dir, layouts, recover)
     out.mkdir(parents=True, exist_ok=True)
     counts = {}
     for name, rows in arrays.items():
         with open(out / f"{name}.csv", "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["log_time_ns", *TOPICS[name]])
+            w.writerow(["log_time_ns", *layouts[name]])
             for log_ns, data in rows:
                 w.writerow([log_ns, *(repr(v) for v in data)])
         counts[name] = len(rows)
@@ -42,7 +43,7 @@ def main(argv=None) -> int:
     out = args.out or args.bag.parent / "bag_csv"
     try:
         counts = export(args.bag, out, args.recover)
-    except BagError as err:
+    except (BagError, ConfigError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     for name, n in counts.items():

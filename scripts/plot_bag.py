@@ -17,7 +17,7 @@ import numpy as np
 from hk_bringup.bag import BagError, read_arrays
 from hk_bringup.params import load_experiment
 from hk_common.config import ConfigError
-from hk_common.topics import TOPICS
+from hk_common.topics import topic_table
 from hk_sim.trace import plot_traces, plt
 
 
@@ -36,7 +36,8 @@ def main(argv=None) -> int:
     config = args.config or (args.bag.parent / "config.yaml")
     try:
         cfg = load_experiment(config if config.exists() else None)
-        arrays, _ = read_arrays(args.bag, TOPICS)
+        layouts = topic_table(cfg.motors)
+        arrays, _ = read_arrays(args.bag, layouts)
     except (BagError, ConfigError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
@@ -45,13 +46,13 @@ def main(argv=None) -> int:
         return 2
     out.mkdir(parents=True, exist_ok=True)
     pose = by_step(arrays["pose"])
-    xy = pose[:, [TOPICS["pose"].index("x"), TOPICS["pose"].index("y")]]
+    xy = pose[:, [layouts["pose"].index("x"), layouts["pose"].index("y")]]
     plot_traces(out / "trace.png", cfg.sim, [(f"{args.bag.parent.name}: {len(pose)} steps", xy)], cfg.task)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     wheel = by_step(arrays.get("wheel_velocities", []))
     if len(wheel):
         axes[0].plot(wheel[:, 0] * cfg.sim.control_dt, wheel[:, 1:], lw=0.6)
-        axes[0].legend(TOPICS["wheel_velocities"][1:], fontsize=7, ncol=4)
+        axes[0].legend(layouts["wheel_velocities"][1:], fontsize=7, ncol=4)
     axes[0].set_ylabel("x^R (rate / 15)")
     b = by_step(arrays.get("b", []))
     if len(b):
@@ -59,7 +60,7 @@ def main(argv=None) -> int:
     axes[1].set_ylabel("b")
     task = by_step(arrays.get("task", []))
     if len(task):
-        axes[2].step(task[:, 0] * cfg.sim.control_dt, task[:, TOPICS["task"].index("active_goal")], where="post")
+        axes[2].step(task[:, 0] * cfg.sim.control_dt, task[:, layouts["task"].index("active_goal")], where="post")
     axes[2].set_ylabel("active goal")
     axes[2].set_xlabel("simulated time / s")
     fig.tight_layout()

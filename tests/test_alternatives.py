@@ -65,15 +65,18 @@ def test_sox_model_learns_a_channel_that_is_wired_the_wrong_way_round():
 
 
 def test_steering_rule_slows_the_wheels_on_the_goals_side():
-    assert np.allclose(steering_b(0.0, 0.5, 45.0), [1, 1, 1, 1])
-    assert np.allclose(steering_b(-22.5, 0.5, 45.0), [0.75, 1, 0.75, 1])      # goal left: left wheels slower
-    assert np.allclose(steering_b(90.0, 0.5, 45.0), [1, 0.5, 1, 0.5])         # beyond full angle: min_b
-    assert np.allclose(steering_b(180.0, 0.2, 30.0), [1, 0.2, 1, 0.2])
+    nimm4 = ("fl", "fr", "rl", "rr")
+    assert np.allclose(steering_b(0.0, 0.5, 45.0, nimm4), [1, 1, 1, 1])
+    assert np.allclose(steering_b(-22.5, 0.5, 45.0, nimm4), [0.75, 1, 0.75, 1])   # goal left: left wheels slower
+    assert np.allclose(steering_b(90.0, 0.5, 45.0, nimm4), [1, 0.5, 1, 0.5])      # beyond full angle: min_b
+    assert np.allclose(steering_b(180.0, 0.2, 30.0, nimm4), [1, 0.2, 1, 0.2])
+    assert np.allclose(steering_b(-90.0, 0.5, 45.0, ("fl", "fr", "ml", "mr", "rl", "rr")), [0.5, 1] * 3)
 
 
 def test_steering_paradigm_sets_b_from_the_angle_and_learns_nothing():
     cfg = H2Config(paradigm="s")
-    h2, referee = GoalController(cfg, TaskConfig(), 0.1, np.random.default_rng(0)), GoalReferee(TaskConfig(), 0.1)
+    h2 = GoalController(cfg, TaskConfig(), ("fl", "fr", "rl", "rr"), 0.1, np.random.default_rng(0))
+    referee = GoalReferee(TaskConfig(), 0.1)
     before = [t.q.copy() for t in h2.tables]
     pose = np.array([0.0, 0.0, 0.0])         # at the origin facing +x
     bs = []

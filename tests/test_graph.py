@@ -8,12 +8,11 @@ import numpy as np
 import pytest
 import yaml
 
-from graph_helpers import ROOT, Probe, alive, interrupt, start_graph, wait_for_step, wait_graph_info
+from graph_helpers import ROOT, TOPICS, Probe, alive, interrupt, start_graph, wait_for_step, wait_graph_info
 from hk_bringup.bag import read_arrays, read_bag
 from hk_bringup.batch import Run
 from hk_bringup.params import load_experiment
 from hk_bringup.results import read_trace
-from hk_common.topics import TOPICS
 
 pytestmark = pytest.mark.timeout(240)
 

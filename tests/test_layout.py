@@ -9,6 +9,7 @@ import pytest
 
 from hk_bringup.batch import Run
 from hk_bringup.params import load_experiment
+from hk_bringup.results import trace_columns
 
 ROOT = Path(__file__).resolve().parents[1]
 ALLOWED = {"hk_common": set(), "hk_sim": {"hk_common"}, "hk_h1": {"hk_common"}, "hk_prepost": {"hk_common"},
@@ -44,6 +45,9 @@ def test_imports_run_one_way(package):
 BEFORE = {1: "9d6bbbfd780508b4ef4b4dab52a3fd033707a34e19fdf514c6f36a714a3e33e9",
           2: "e548cdbc23baecc60c5f38907abd64744d7aa35f280ff5719d5f4fd8c965e4c0",
           3: "a3622e9b99ddf1c17449eb44712e80ea3b6e1836b0448e3d069ef10eb7e027cd"}
+COLUMNS_BEFORE = ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate",
+                  *(f"{block}_{w}" for block in ("wheel", "cmd", "b") for w in ("fl", "fr", "rl", "rr")),
+                  "active_goal", "contact", "defect")
 
 
 @pytest.mark.timeout(300)
@@ -53,4 +57,7 @@ def test_the_paper_trajectories_are_bit_identical_to_those_before_the_redesign(s
     rows = np.array([run.step() for _ in range(run.cfg.steps)], dtype=float)
     run.close()
     assert rows.shape == (19600, 23)
+    # (The columns were reordered after that commit, with the per-motor blocks last: compare in the old order.)
+    new = trace_columns(run.cfg.motors)
+    rows = np.ascontiguousarray(rows[:, [new.index(name) for name in COLUMNS_BEFORE]])
     assert hashlib.sha256(rows.tobytes()).hexdigest() == BEFORE[seed]

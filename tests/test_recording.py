@@ -7,9 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from graph_helpers import ROOT, start_graph
-from hk_bringup.results import COLUMN, read_trace
-from hk_common.topics import TOPICS
+from graph_helpers import ROOT, TOPICS, start_graph
+from hk_bringup.results import columns, read_trace
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -33,10 +32,10 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     assert steps <= len(rows["pose"]) <= steps + 1
     trace = read_trace(tmp_path / "trajectory.csv")
     pose = np.array(sorted(rows["pose"]))[:steps]
-    assert np.array_equal(pose[:, 2:5], trace[:, 2:5])     # x, y, yaw: exact doubles in both
+    assert np.array_equal(pose[:, 2:5], columns(trace, "x", "y", "yaw"))     # exact doubles in both
     # The referee's task topic: the trace's active goal, and the counts the summary reports.
     task = np.array(sorted(rows["task"]))[:steps]
-    assert np.array_equal(task[:, 1], trace[:, COLUMN["active_goal"]])
+    assert np.array_equal(task[:, 1], columns(trace, "active_goal")[:, 0])
     summary = json.loads((tmp_path / "summary.json").read_text())
     last = dict(zip(TOPICS["task"], task[-1]))
     assert (last["reached_normal"], last["reached_defect"], last["reached_other"]) == (
@@ -68,7 +67,6 @@ def test_a_parameter_changed_during_a_realtime_run_takes_effect_at_once_and_is_r
 
     from graph_helpers import Probe, wait_for_step, wait_graph_info
     from hk_bringup.bag import read_arrays
-    from hk_common.topics import TOPICS
 
     proc = start_graph(tmp_path, "--realtime", "--factor", "20", "--steps", "1400")
     info = wait_graph_info(tmp_path, proc)

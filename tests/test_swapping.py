@@ -10,11 +10,10 @@ import numpy as np
 import pytest
 import yaml
 
-from graph_helpers import ROOT, start_graph
+from graph_helpers import ROOT, TOPICS, start_graph
 from hk_bringup.bag import read_arrays
 from hk_bringup.params import load_experiment
-from hk_bringup.results import goals_reached, read_trace
-from hk_common.topics import TOPICS
+from hk_bringup.results import columns, goals_reached, motor_columns, read_trace
 
 FOREIGN = Path(__file__).parent / "foreign"
 pytestmark = pytest.mark.timeout(240)
@@ -44,7 +43,7 @@ def run(tmp_path: Path, graph: Path, steps: int, *args: str) -> np.ndarray:
 
 def check_tanh_h1(trace: np.ndarray) -> None:
     """y^R_k = b_k tanh(0.8 x^R_k / b_{k-1}): the user's H1 inside the paper's pre-/post-processing."""
-    wheel, cmd, b = trace[:, 8:12], trace[:, 12:16], trace[:, 16:20]
+    wheel, cmd, b = (motor_columns(trace, block) for block in ("wheel", "cmd", "b"))
     b_before = np.vstack([np.ones(4), b[:-1]])
     assert np.allclose(cmd, b * np.tanh(0.8 * wheel / b_before), rtol=0, atol=1e-12)
     assert np.ptp(b) > 0                                      # H2 did change b in these steps
@@ -74,13 +73,14 @@ def test_a_users_h2_without_status_is_refereed_by_the_supervisor(tmp_path):
     for args in ((), ("--composed",)):
         trace = run(tmp_path, graph, 300, *args)
         assert len(trace) == 300
-        want = np.array([steer(x, y, yaw) for x, y, yaw in trace[:, 2:5]])
-        assert np.array_equal(trace[:, 16:20], want)
+        want = np.array([steer(x, y, yaw) for x, y, yaw in columns(trace, "x", "y", "yaw")])
+        assert np.array_equal(motor_columns(trace, "b"), want)
         summary = json.loads((tmp_path / ("run" + "".join(a.strip("-") for a in args)) / "summary.json").read_text())
         assert summary["complete"] and summary["steps"] == 300
         # The rule drives to goal 0: the referee switches to goal 1 at the first pose within the reach radius.
-        reached = int(np.argmax(np.hypot(trace[:, 2] + 10, trace[:, 3] + 10) < 1.8))
-        assert reached > 0 and np.all(trace[:reached, 20] == 0) and trace[reached, 20] == 1
+        x, y, goal = columns(trace, "x", "y", "active_goal").T
+        reached = int(np.argmax(np.hypot(x + 10, y + 10) < 1.8))
+        assert reached > 0 and np.all(goal[:reached] == 0) and goal[reached] == 1
         assert summary["goals_outside_tests"] >= 1
         # ... and counts it on its task topic, as the summary does.
         arrays, _ = read_arrays(tmp_path / ("run" + "".join(a.strip("-") for a in args)) / "bag",

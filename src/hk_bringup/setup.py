@@ -16,7 +16,7 @@ setup(
     maintainer_email='maintainers@homeokinesis-ros.org',
     description='Starts and runs the homeokinesis graph, and the batch runner of the same cores',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},   # (setuptools 80 drops tests_require; colcon test reads this)
     entry_points={
         'console_scripts': [
             'container = hk_bringup.container:main',

@@ -17,7 +17,7 @@ setup(
     maintainer_email='maintainers@homeokinesis-ros.org',
     description='Shared configuration, message and node helpers of the homeokinesis packages',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},   # (setuptools 80 drops tests_require; colcon test reads this)
     entry_points={
         'console_scripts': [
         ],

@@ -16,7 +16,7 @@ setup(
     maintainer_email='maintainers@homeokinesis-ros.org',
     description='Homeokinetic (self-organizing) controllers, x -> y, and their ROS 2 node',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},   # (setuptools 80 drops tests_require; colcon test reads this)
     entry_points={
         'console_scripts': [
             'h1_node = hk_h1.node:main',

@@ -16,7 +16,7 @@ setup(
     maintainer_email='maintainers@homeokinesis-ros.org',
     description='H2: goal-directed Q-learning over the pre/post-processing factors b, the goal task and its referee',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},   # (setuptools 80 drops tests_require; colcon test reads this)
     entry_points={
         'console_scripts': [
             'h2_node = hk_h2.node:main',

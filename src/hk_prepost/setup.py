@@ -16,7 +16,7 @@ setup(
     maintainer_email='maintainers@homeokinesis-ros.org',
     description='Pre- and post-processing framework: sensors divided by b, motor commands multiplied by b',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},   # (setuptools 80 drops tests_require; colcon test reads this)
     entry_points={
         'console_scripts': [
             'pre_node = hk_prepost.pre_node:main',

@@ -16,7 +16,7 @@ setup(
     maintainer_email='maintainers@homeokinesis-ros.org',
     description='pybullet simulation of the Nimm4 robot in the square goal arena, and its ROS 2 bridge node',
     license='Apache-2.0',
-    tests_require=['pytest'],
+    extras_require={'test': ['pytest']},   # (setuptools 80 drops tests_require; colcon test reads this)
     entry_points={
         'console_scripts': [
             'sim_node = hk_sim.node:main',

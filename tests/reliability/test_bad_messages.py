@@ -7,13 +7,12 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Float64MultiArray
 
-from graph_helpers import ROOT, running_graph, wait_for_step
+from graph_helpers import ROOT, TOPICS, running_graph, wait_for_step
 from hk_bringup.bag import read_arrays, read_bag
 from hk_bringup.batch import Run
 from hk_bringup.params import load_experiment
-from hk_bringup.results import read_trace
+from hk_bringup.results import motor_columns, read_trace
 from hk_common.node import LOCKSTEP_QOS
-from hk_common.topics import TOPICS
 
 pytestmark = pytest.mark.timeout(240)
 INPUTS = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b")
@@ -74,7 +73,7 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
     run = Run(load_experiment(ROOT / "config" / "paper.yaml"))
     assert np.array_equal(trace[0], run.step())
     run.close()
-    assert np.all(np.abs(trace[:, 12:16]) <= 1.0)         # commands stayed in range
+    assert np.all(np.abs(motor_columns(trace, "cmd")) <= 1.0)         # commands stayed in range
     # Nothing non-finite reached H1's state (C, A, E) or H2's learning (reward, rates) either.
     arrays, _ = read_arrays(tmp_path / "bag", {t: TOPICS[t] for t in ("h1_state", "h2_status")})
     for topic in ("h1_state", "h2_status"):

@@ -1,8 +1,8 @@
 """The supervisor starts a run only when no first message can be lost, and stops a run that has lost one."""
 import pytest
 
+from graph_helpers import TOPICS
 from hk_bringup.readiness import GraphView, parse_wait_for, problems
-from hk_common.topics import TOPICS
 
 NODES = {"hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"}
 READERS = {"wheel_velocities": ["hk_pre", "hk_h2"], "pose": ["hk_h2"], "task": ["hk_h2"], "sensors_c": ["hk_h1"],

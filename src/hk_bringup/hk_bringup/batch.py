@@ -16,7 +16,6 @@ import numpy as np
 from hk_common.paradigms import PARADIGMS
 from hk_common.seeding import derive_rng, derive_seed
 from hk_common.task import GoalReferee
-from hk_common.topics import WHEELS
 from hk_h1.controllers import CONTROLLERS
 from hk_h2.goal_controller import Decision, GoalController
 from hk_h2.qlearning import load_tables
@@ -24,7 +23,7 @@ from hk_prepost.framework import Framework
 from hk_sim.world import Simulator
 
 from .params import ExperimentConfig
-from .results import TRACE_COLUMNS, summarize, trace_row, write_run_dir
+from .results import summarize, trace_columns, trace_row, write_run_dir
 
 
 class Run:
@@ -36,11 +35,13 @@ class Run:
         self.sim = Simulator(cfg.sim, cfg.task.goal_points)
         self.referee = GoalReferee(cfg.task, cfg.sim.control_dt)
         tables = load_tables(cfg.q_table_in, len(cfg.task.goal_points)) if cfg.q_table_in else None
-        self.h2 = GoalController(cfg.h2, cfg.task, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"), tables)
+        self.h2 = GoalController(cfg.h2, cfg.task, cfg.motors, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"),
+                                 tables)
         self.framework = None
         if PARADIGMS[cfg.paradigm].framework:
-            h1 = CONTROLLERS[cfg.h1_controller](len(WHEELS), len(WHEELS), derive_rng(cfg.seed, "h1"), cfg.h1)
-            self.framework = Framework(h1, cfg.prepost.make())
+            n = len(cfg.motors)
+            h1 = CONTROLLERS[cfg.h1_controller](n, n, derive_rng(cfg.seed, "h1"), cfg.h1)
+            self.framework = Framework(h1, cfg.prepost.make(n))
         self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
 
     def step(self) -> list[float]:
@@ -48,7 +49,7 @@ class Run:
         self.referee.follow(obs.step, obs.pose)
         decision: Decision = self.h2.step(obs.step, obs.pose, obs.wheel, self.referee.active)
         if self.framework is None:
-            command, b = decision.motors, np.ones(len(WHEELS))
+            command, b = decision.motors, np.ones(len(self.cfg.motors))
         else:
             self.framework.prepost.request(decision.b)
             command = self.framework.step(obs.wheel)
@@ -77,7 +78,7 @@ def run_batch(cfg: ExperimentConfig, run_dir: Path | None = None,
         complete = True
     finally:
         run.close()
-        trace = np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
+        trace = np.array(rows, dtype=float).reshape(-1, len(trace_columns(cfg.motors)))
         summary = summarize(cfg, trace, time.perf_counter() - t0, complete, "batch")
         if run_dir is not None:
             write_run_dir(Path(run_dir), cfg, trace, summary, run.h2.tables,

@@ -30,6 +30,7 @@ from hk_h1.homeokinetic import HomeokineticConfig
 from hk_h2.config import H2Config, H2NodeParams
 from hk_prepost.config import PrePostConfig
 from hk_sim.config import SimConfig, SimNodeParams
+from hk_sim.robot import WHEEL_NAMES
 
 # Section (node name) -> the core configuration it holds (hk_h1: of the default controller, or of the one
 # its 'controller' key names), and the node's own parameters.
@@ -39,8 +40,8 @@ NODE_PARAMS = {"hk_sim": SimNodeParams, "hk_pre": NodeParams, "hk_h1": H1NodePar
                "hk_h2": H2NodeParams}
 TASK_KEYS = {f.name for f in dataclasses.fields(TaskConfig)}      # under /** only: hk_sim and hk_h2 read them
 ROS_KEYS = {"use_sim_time"}                                        # what rclpy declares on every node itself
-# Node parameters the configuration holds in fields of its own, or that a run sets itself.
-HELD = {"seed", "controller", "control_dt", "q_table_in", "stepping"}
+# Node parameters the configuration holds in fields of its own, that the body defines, or that a run sets itself.
+HELD = {"seed", "controller", "control_dt", "q_table_in", "stepping", "motors"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,6 +62,11 @@ class ExperimentConfig:
         return self.h2.paradigm
 
     @property
+    def motors(self) -> tuple[str, ...]:
+        """The robot's motor names, as the simulated body defines them."""
+        return WHEEL_NAMES
+
+    @property
     def steps(self) -> int:
         return round(self.task.test_defect_end / self.sim.control_dt)
 
@@ -69,8 +75,15 @@ class ExperimentConfig:
         new = {name: build(type(getattr(self, name)), {**as_dict(getattr(self, name)), **changes}, name)
                for name, changes in sections.items()}
         out = dataclasses.replace(self, seed=self.seed if seed is None else seed, **new)
-        out.task.check_inside(out.sim.arena_size / 2)
+        out.check()
         return out
+
+    def check(self) -> None:
+        """ConfigError if the sections do not fit each other: the goals in the arena, the framework and H2's
+        actions to the robot's motors."""
+        self.task.check_inside(self.sim.arena_size / 2)
+        self.prepost.make(len(self.motors))
+        self.h2.check_motors(len(self.motors))
 
     def to_params(self) -> dict:
         """The configuration as a complete ROS 2 parameters document (every key, defaults included, except
@@ -78,7 +91,7 @@ class ExperimentConfig:
         def section(values: dict) -> dict:
             return {"ros__parameters": {k: v for k, v in values.items() if v != []}}
         extra = {name: dict(self.node_params.get(name, {})) for name in SECTIONS}
-        return {"/**": section({"seed": self.seed, **as_dict(self.task)}),
+        return {"/**": section({"seed": self.seed, "motors": list(self.motors), **as_dict(self.task)}),
                 "/**/hk_sim": section({**as_dict(self.sim), **extra["hk_sim"]}),
                 "/**/hk_pre": section({**as_dict(self.prepost), **extra["hk_pre"]}),
                 "/**/hk_h1": section({"controller": self.h1_controller, **as_dict(self.h1), **extra["hk_h1"]}),
@@ -179,10 +192,6 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
         configs[name] = build(_core_class(name, node_only), values, f"{where}: node {name}", strict=True)
     if configs["hk_pre"] != configs["hk_post"]:
         raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration")
-    try:
-        task.check_inside(configs["hk_sim"].arena_size / 2)
-    except ConfigError as err:
-        raise ConfigError(f"{where}: {err}") from None
     seeds = {params[n].seed for n in SECTIONS}
     if len(seeds) != 1:
         raise ConfigError(f"{where}: 'seed' differs between nodes ({sorted(seeds)}); set it once under /**")
@@ -196,6 +205,15 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
                                                            configs["hk_sim"].control_dt):
         raise ConfigError(f"{where}: hk_h2 'control_dt' ({params['hk_h2'].control_dt}) must equal the simulator's "
                           f"physics_dt * substeps ({configs['hk_sim'].control_dt})")
-    return ExperimentConfig(seed, configs["hk_sim"], task, configs["hk_h1"], configs["hk_pre"], h2,
-                            params["hk_h2"].q_table_in, params["hk_h1"].controller,
-                            {n: values for n, values in node_params.items() if values})
+    cfg = ExperimentConfig(seed, configs["hk_sim"], task, configs["hk_h1"], configs["hk_pre"], h2,
+                           params["hk_h2"].q_table_in, params["hk_h1"].controller,
+                           {n: values for n, values in node_params.items() if values})
+    given_motors = {params[n].motors for n in SECTIONS if "motors" in given[n]}
+    if given_motors - {cfg.motors}:
+        raise ConfigError(f"{where}: 'motors' {sorted(map(list, given_motors))} differs from the body's "
+                          f"{list(cfg.motors)}; leave it out, the run sets it")
+    try:
+        cfg.check()
+    except ConfigError as err:
+        raise ConfigError(f"{where}: {err}") from None
+    return cfg

@@ -5,8 +5,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from hk_common.topics import TOPICS
-
 from .readiness import RECORDER
 
 TRACE_TOPICS = ("pose", "wheel_velocities", "task", "motor_commands", "b")   # what the trajectory needs
@@ -16,7 +14,8 @@ class Recorder:
     """Subscribes to every topic of the graph, writes each message to the bag and hands the decoded ones to the
     supervisor. Deep reliable queues: in lock-step nothing is lost (see ros2-on-pypi.md on depth-1 recorders)."""
 
-    def __init__(self, namespace: str, bag_dir: Path, on_message: Callable[[str, list[float]], None]):
+    def __init__(self, namespace: str, bag_dir: Path, topics: dict[str, tuple[str, ...]],
+                 on_message: Callable[[str, list[float]], None]):
         import rclpy
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
@@ -29,19 +28,19 @@ class Recorder:
         self.node = rclpy.create_node(RECORDER, namespace=namespace)
         self.malformed = 0
         self.last_step: dict[str, int] = {}
-        topics = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in TOPICS}
-        topics["/clock"] = "rosgraph_msgs/msg/Clock"
-        self.bag = BagWriter(bag_dir, topics)
+        types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
+        types["/clock"] = "rosgraph_msgs/msg/Clock"
+        self.bag = BagWriter(bag_dir, types)
         self.subs = []
-        self.topic_index = {name: i for i, name in enumerate(TOPICS)}
+        self.topic_index = {name: i for i, name in enumerate(topics)}
         self.published: set[str] = set()            # the topics that had publishers when the run started
-        for name in TOPICS:
+        for name, layout in topics.items():
             full = f"{namespace}/{name}"
 
-            def callback(raw, topic=name, full=full):
+            def callback(raw, topic=name, full=full, layout=layout):
                 self.bag.write(full, raw)          # the bag keeps everything that was on the wire
                 try:
-                    step, values = check(topic, decode(raw))
+                    step, values = check(topic, layout, decode(raw))
                 except (BadMessage, CdrError):
                     self.malformed += 1
                     return

@@ -11,30 +11,39 @@ import numpy as np
 from hk_common.files import write_atomic
 from hk_common.schedule import Schedule
 from hk_common.task import GoalReferee
-from hk_common.topics import TOPICS, WHEELS
+from hk_common.topics import POSE
 from hk_h1.controller import save_state
 from hk_h2.qlearning import save_tables
 
 from .params import ExperimentConfig
 
-# The trajectory, one row per control step, built by name from the topic layouts: the pose's entries (in its
-# layout's order, with contact and defect at the end), x^R, y^R and b per wheel, and the referee's active goal.
-_POSE = TOPICS["pose"][1:]
-_MOTION, _FLAGS = _POSE[:_POSE.index("contact")], _POSE[_POSE.index("contact"):]
-TRACE_COLUMNS = ("step", *_MOTION, *(f"wheel_{w}" for w in WHEELS), *(f"cmd_{w}" for w in WHEELS),
-                 *(f"b_{w}" for w in WHEELS), "active_goal", *_FLAGS)
-COLUMN = {name: i for i, name in enumerate(TRACE_COLUMNS)}
+# The trajectory, one row per control step, built by name from the topic layouts: the step, the pose's entries
+# (in its layout's order) and the referee's active goal, then x^R, y^R and b, one column per motor each.
+STEP_COLUMNS = ("step", *POSE[1:], "active_goal")
+COLUMN = {name: i for i, name in enumerate(STEP_COLUMNS)}     # the columns every robot's trajectory has
+MOTOR_BLOCKS = ("wheel", "cmd", "b")
+
+
+def trace_columns(motors) -> tuple[str, ...]:
+    """All columns of the trajectory of a robot with the named motors."""
+    return STEP_COLUMNS + tuple(f"{block}_{w}" for block in MOTOR_BLOCKS for w in motors)
 
 
 def trace_row(step: int, pose, wheel, command, b, goal: int) -> list[float]:
     """The row of one step from its topics' values: ``pose`` as the pose topic orders it (without the step)."""
-    split = len(_MOTION)
-    return [step, *pose[:split], *wheel, *command, *b, goal, *pose[split:]]
+    return [step, *pose, goal, *wheel, *command, *b]
 
 
 def columns(trace: np.ndarray, *names: str) -> np.ndarray:
-    """The named columns of a trajectory."""
+    """The named columns of STEP_COLUMNS of a trajectory."""
     return trace[:, [COLUMN[n] for n in names]]
+
+
+def motor_columns(trace: np.ndarray, block: str) -> np.ndarray:
+    """One of the per-motor blocks of a trajectory (wheel: x^R, cmd: y^R, b), a column per motor."""
+    n = (trace.shape[1] - len(STEP_COLUMNS)) // len(MOTOR_BLOCKS)
+    start = len(STEP_COLUMNS) + MOTOR_BLOCKS.index(block) * n
+    return trace[:, start:start + n]
 
 
 def window_stats(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
@@ -76,7 +85,7 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
     if write_config:
         cfg.dump(run_dir / "config.yaml")
     tmp = run_dir / ".trajectory.csv.tmp"
-    np.savetxt(tmp, trace, delimiter=",", header=",".join(TRACE_COLUMNS), comments="", fmt="%.17g")
+    np.savetxt(tmp, trace, delimiter=",", header=",".join(trace_columns(cfg.motors)), comments="", fmt="%.17g")
     tmp.replace(run_dir / "trajectory.csv")
     if tables is not None:
         save_tables(run_dir / "q_tables.json", tables)
@@ -90,10 +99,11 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
 
 
 def read_trace(path: Path) -> np.ndarray:
-    """A trajectory.csv back as an array (columns TRACE_COLUMNS); a run stopped before its first step has none."""
+    """A trajectory.csv back as an array (the columns its header names: trace_columns); a run stopped before its
+    first step has no rows."""
     with open(path) as f:
-        f.readline()                                   # the header
+        header = f.readline().strip().split(",")
         rest = f.read()
     if not rest.strip():
-        return np.empty((0, len(TRACE_COLUMNS)))
+        return np.empty((0, len(header)))
     return np.loadtxt(io.StringIO(rest), delimiter=",", ndmin=2)

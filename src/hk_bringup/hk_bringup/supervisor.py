@@ -24,16 +24,16 @@ from hk_common.config import ConfigError
 from hk_common.discovery import configure_discovery
 from hk_common.paradigms import PARADIGMS
 from hk_common.spin import make_executor
-from hk_common.topics import TOPICS
+from hk_common.topics import TASK, topic_table
 
 from .graph import load_graph, node_args
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import SETTLE_S, GraphView, problems
 from .recorder import TRACE_TOPICS, Recorder
-from .results import TRACE_COLUMNS, summarize, trace_row, write_run_dir
+from .results import summarize, trace_columns, trace_row, write_run_dir
 
-TASK = {name: i for i, name in enumerate(TOPICS["task"][1:])}             # entries of a task message
+TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries of a task message
 
 __all__ = ["GraphError", "Supervisor"]
 
@@ -56,10 +56,11 @@ class Supervisor:
             raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
         self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
         self.domain_id, self.discovery_timeout = domain_id, discovery_timeout
+        self.topics = topic_table(cfg.motors)
         self.wait_for = wait_for        # (topic pattern, outside subscribers) pairs to wait for before the start
         for pattern, _ in wait_for:
-            if not any(fnmatch.fnmatchcase(t, pattern) for t in TOPICS):
-                raise ConfigError(f"--wait-for {pattern!r} matches no topic of the graph ({', '.join(TOPICS)})")
+            if not any(fnmatch.fnmatchcase(t, pattern) for t in self.topics):
+                raise ConfigError(f"--wait-for {pattern!r} matches no topic of the graph ({', '.join(self.topics)})")
         self.progress = progress or (lambda line: None)
         self.processes = NodeProcesses(self.run_dir / "logs", graph_dir)
         self.rows: dict[int, dict] = {}
@@ -103,7 +104,7 @@ class Supervisor:
         try:
             self.start_processes(params)
             self.write_graph_info(lock.domain_id)
-            recorder = Recorder(self.namespace, self.run_dir / "bag", self.on_message)
+            recorder = Recorder(self.namespace, self.run_dir / "bag", self.topics, self.on_message)
             executor = make_executor()
             executor.add_node(recorder.node)
             self.wait_and_start(recorder.node, executor, recorder)
@@ -156,7 +157,7 @@ class Supervisor:
         ns = self.namespace
         view = GraphView(nodes={n for n, space in node.get_node_names_and_namespaces() if space == ns},
                          reports=reports, start_ready=client.service_is_ready())
-        for t in TOPICS:
+        for t in self.topics:
             full = f"{ns}/{t}"
             view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)]
             view.subscribers[t] = [i.node_name for i in node.get_subscriptions_info_by_topic(full)]
@@ -186,7 +187,7 @@ class Supervisor:
             self.processes.check()
             self.spin(executor)
             view = self.graph_view(node, recorder, reports, client)
-            missing = problems(view, expected, self.cfg.paradigm, TOPICS, self.wait_for)
+            missing = problems(view, expected, self.cfg.paradigm, self.topics, self.wait_for)
             now = time.monotonic()
             if missing:
                 ready_since = None
@@ -198,7 +199,7 @@ class Supervisor:
                 raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
                                  f"for: {'; '.join(missing) or 'the graph to settle'}")
         node.destroy_subscription(sub)
-        recorder.published = {t for t in TOPICS if view.publishers[t]}
+        recorder.published = {t for t in self.topics if view.publishers[t]}
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -278,7 +279,7 @@ class Supervisor:
         row[topic] = data[1:]
         self.newest = max(self.newest, step)
         if topic == "task" and step == self.newest:
-            self.reached = {w: int(data[1 + TASK[f"reached_{w}"]]) for w in self.reached}
+            self.reached = {w: int(data[1 + TASK_ENTRY[f"reached_{w}"]]) for w in self.reached}
 
     # -- outputs -----------------------------------------------------------------------------------------------
     def trace(self) -> np.ndarray:
@@ -290,8 +291,8 @@ class Supervisor:
             if r is None or not all(t in r for t in self.needed):
                 break
             rows.append(trace_row(k, r["pose"], r["wheel_velocities"], r["motor_commands"],
-                                  r.get("b", [1.0] * len(r["motor_commands"])), r["task"][TASK["active_goal"]]))
-        return np.array(rows, dtype=float).reshape(-1, len(TRACE_COLUMNS))
+                                  r.get("b", [1.0] * len(r["motor_commands"])), r["task"][TASK_ENTRY["active_goal"]]))
+        return np.array(rows, dtype=float).reshape(-1, len(trace_columns(self.cfg.motors)))
 
     def write_outputs(self, wall: float, complete: bool) -> dict:
         trace = self.trace()

@@ -33,7 +33,7 @@ def param(default, description: str, *, lo=None, hi=None, lo_open: bool = False,
 @dataclasses.dataclass(frozen=True)
 class FieldSpec:
     name: str
-    kind: type  # float, int, bool, str, or tuple (a list of numbers of type elem)
+    kind: type  # float, int, bool, str, or tuple (a list of entries of type elem: float, int or str)
     default: object
     description: str
     lo: float | None
@@ -113,11 +113,16 @@ def coerce(spec: FieldSpec, value, where: str = "config", strict: bool = False):
         if spec.choices and value not in spec.choices:
             raise ConfigError(f"{where}: '{spec.name}' = {value!r} is not {spec.describe_range()}")
         return value
-    # a list of numbers
+    # a list of numbers or of names
     if isinstance(value, (str, bytes)) or not isinstance(value, Sequence) and not hasattr(value, "tolist"):
-        raise wrong("a list of numbers")
+        raise wrong("a list of names" if spec.elem is str else "a list of numbers")
     items = list(value.tolist() if hasattr(value, "tolist") else value)
-    if spec.elem is int:
+    if spec.elem is str:
+        if any(not isinstance(v, str) or not v for v in items):
+            raise wrong("a list of non-empty names")
+        if len(set(items)) != len(items):
+            raise ConfigError(f"{where}: '{spec.name}' must not name one entry twice, got {items}")
+    elif spec.elem is int:
         if any(isinstance(v, bool) or not isinstance(v, int) for v in items):
             raise wrong("a list of integers")
     elif any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in items):
@@ -130,8 +135,9 @@ def coerce(spec: FieldSpec, value, where: str = "config", strict: bool = False):
         raise ConfigError(f"{where}: '{spec.name}' must have a non-zero multiple of {spec.multiple_of} entries, "
                           f"got {len(items)}")
     items = tuple(spec.elem(v) for v in items)
-    for v in items:
-        _check_number(spec, v, where)
+    if spec.elem is not str:
+        for v in items:
+            _check_number(spec, v, where)
     return items
 
 

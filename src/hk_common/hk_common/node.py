@@ -8,6 +8,7 @@ from collections.abc import Callable, Sequence
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -17,7 +18,7 @@ from . import cdr
 from .config import ConfigError, FieldSpec, build, specs, updated
 from .node_params import NodeParams
 from .task import TaskConfig
-from .topics import TOPICS, BadMessage, check, label
+from .topics import BadMessage, check, label, topic_table
 
 # Lock-step needs every message: reliable and keep-all, so a slow reader (a recorder, a probe) makes the writer
 # wait instead of losing samples. (Volatile: the supervisor starts the graph only once every endpoint is matched.)
@@ -26,10 +27,10 @@ LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=Histor
 
 
 class TopicPublisher:
-    """Publishes (step, values) on one topic of the TOPICS table as CDR bytes (see hk_common.cdr)."""
+    """Publishes (step, values) on one topic of the topic table as CDR bytes (see hk_common.cdr)."""
 
-    def __init__(self, node: Node, topic: str):
-        self.topic, self.label, self.size = topic, label(topic), len(TOPICS[topic])
+    def __init__(self, node: Node, topic: str, layout):
+        self.topic, self.label, self.size = topic, label(layout), len(layout)
         self.pub = node.create_publisher(Float64MultiArray, topic, LOCKSTEP_QOS)
 
     def send(self, step: int, values) -> None:
@@ -42,11 +43,14 @@ class TopicPublisher:
 # -- parameters ---------------------------------------------------------------------------------------------------
 _TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
           float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
-          tuple: ParameterType.PARAMETER_DOUBLE_ARRAY, "int_list": ParameterType.PARAMETER_INTEGER_ARRAY}
+          tuple: ParameterType.PARAMETER_DOUBLE_ARRAY, "int_list": ParameterType.PARAMETER_INTEGER_ARRAY,
+          "str_list": ParameterType.PARAMETER_STRING_ARRAY}
 
 
 def _kind(spec: FieldSpec):
-    return "int_list" if spec.kind is tuple and spec.elem is int else spec.kind
+    if spec.kind is tuple and spec.elem is not float:
+        return f"{spec.elem.__name__}_list"
+    return spec.kind
 
 
 def descriptor(spec: FieldSpec, read_only: bool = False) -> ParameterDescriptor:
@@ -80,6 +84,10 @@ class HkNode(Node):
         super().__init__(name, **kwargs)
         self._fixed = set(fixed)
         self.params = self._declare_section(params_cls)
+        if not self.params.motors:
+            raise SystemExit(f"{self.get_fully_qualified_name()}: 'motors' is empty: give the robot's motor names "
+                             f"(the run's parameters file sets them under /**)")
+        self.topics = topic_table(self.params.motors)
         if not isinstance(config_cls, type):
             try:
                 config_cls = config_cls(self.params)
@@ -103,14 +111,19 @@ class HkNode(Node):
 
     def _declare_section(self, cls):
         """Declare the fields of configuration class ``cls`` and return its validated instance."""
+        values = {}
         for spec in specs(cls):
-            # (An empty list default is declared untyped by rclpy; an override from the parameters file types it.)
+            read_only = spec.read_only or spec.name in self._fixed
             default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
-            self.declare_parameter(spec.name, default,
-                                   descriptor(spec, read_only=spec.read_only or spec.name in self._fixed))
+            try:
+                values[spec.name] = _value(self.declare_parameter(spec.name, default, descriptor(spec, read_only)))
+            except InvalidParameterTypeException:
+                # rclpy types an empty list default as bytes, which an override of another type contradicts:
+                # declare the type alone, and the override sets the value.
+                kind = Parameter.Type(_TYPES[_kind(spec)])
+                values[spec.name] = _value(self.declare_parameter(spec.name, kind, descriptor(spec, read_only)))
         try:
-            return build(cls, {s.name: _value(self.get_parameter(s.name)) for s in specs(cls)},
-                         f"node {self.get_name()}")
+            return build(cls, values, f"node {self.get_name()}")
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
 
@@ -180,16 +193,18 @@ class HkNode(Node):
             self.reject(reason)
 
     def publisher(self, topic: str) -> TopicPublisher:
-        pub = TopicPublisher(self, topic)
+        pub = TopicPublisher(self, topic, self.topics[topic])
         self._outputs.append(pub)
         return pub
 
     def subscribe(self, topic: str, callback: Callable[[int, list[float]], None]):
-        """Subscribe to a topic of the TOPICS table (read as CDR bytes: no message objects are built);
+        """Subscribe to a topic of the topic table (read as CDR bytes: no message objects are built);
         malformed messages are rejected before ``callback``."""
+        layout = self.topics[topic]
+
         def on_raw(raw: bytes):
             try:
-                step, values = check(topic, cdr.decode(raw))
+                step, values = check(topic, layout, cdr.decode(raw))
             except (BadMessage, cdr.CdrError) as err:
                 self.reject(str(err))
                 return

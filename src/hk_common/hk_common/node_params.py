@@ -14,3 +14,5 @@ class NodeParams:
                       read_only=True)
     stepping: str = param("lockstep", "lockstep: one message per input and step, in order; realtime: latest "
                           "values", choices=STEPPING, read_only=True)
+    motors: tuple[str, ...] = param((), "the robot's motor names, in order (a run sets them from the simulated "
+                                    "body): they size the per-motor topics", read_only=True)

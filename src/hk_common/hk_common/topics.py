@@ -1,45 +1,61 @@
 """The graph's topics and their layouts, and the check every received message passes. Imports no rclpy.
 
 Every topic is a std_msgs/Float64MultiArray whose first entry is the control step k it belongs to; the names of
-the entries are in ``layout.dim[0].label`` (comma separated), so tools and foreign nodes can read them.
+the entries are in ``layout.dim[0].label`` (comma separated), so tools and foreign nodes can read them. The
+per-motor layouts follow the robot's motor names (``motors``, which the simulator's body defines and every node
+gets as a parameter): a robot with other motors needs no change here.
 """
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 # Topic names, relative: they live in the graph's namespace (/hk by default) and can be remapped with -r.
-# The robot's motors, one wheel each (front left, front right, rear left, rear right): every per-motor layout, the
-# sizes of H1, of b and of H2's actions derive from this one tuple.
-WHEELS = ("fl", "fr", "rl", "rr")
-LEFT_WHEELS = [i for i, w in enumerate(WHEELS) if w.endswith("l")]      # the wheels on each side, for steering
-RIGHT_WHEELS = [i for i, w in enumerate(WHEELS) if w.endswith("r")]
-TOPICS = {
-    "wheel_velocities": ("step",) + WHEELS,                        # x^R, sim -> pre, h2
-    "pose": ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "contact", "defect"),  # sim -> h2
-    # the referee of the goal task (in the simulator's node), sim -> h2: the goal to steer to, and what is reached
-    "task": ("step", "active_goal", "reached_normal", "reached_defect", "reached_other", "distance"),
-    "sensors_c": ("step",) + WHEELS,                               # x^C, pre -> h1
-    "motors_c": ("step",) + WHEELS,                                # y^C, h1 -> post
-    "motor_commands": ("step",) + WHEELS,                          # y^R, post (or h2 in paradigm m) -> sim
-    "b": ("step",) + tuple(f"b_{w}" for w in WHEELS),              # b, h2 -> pre, post
-    "h2_status": ("step", "state", "action", "reward", "phase", "learning_rate", "exploration"),
-    "h1_state": ("step", "E") + tuple(f"C_{w}" for w in WHEELS) + tuple(f"A_{w}" for w in WHEELS),
-}
+TOPIC_NAMES = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b", "h2_status",
+               "h1_state")
 
 
-def label(topic: str) -> str:
-    return ",".join(TOPICS[topic])
+# The layouts that do not depend on the robot.
+POSE = ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "contact", "defect")
+TASK = ("step", "active_goal", "reached_normal", "reached_defect", "reached_other", "distance")
+H2_STATUS = ("step", "state", "action", "reward", "phase", "learning_rate", "exploration")
+
+
+def topic_table(motors: Sequence[str]) -> dict[str, tuple[str, ...]]:
+    """Each topic's entries for a robot with these motors, in order (one sensor per motor)."""
+    m = tuple(motors)
+    return {
+        "wheel_velocities": ("step",) + m,                              # x^R, sim -> pre, h2
+        "pose": POSE,                                                   # sim -> h2
+        "task": TASK,      # the goal task's referee (in the simulator's node), sim -> h2: the goal, what is reached
+        "sensors_c": ("step",) + m,                                     # x^C, pre -> h1
+        "motors_c": ("step",) + m,                                      # y^C, h1 -> post
+        "motor_commands": ("step",) + m,                                # y^R, post (or h2 in paradigm m) -> sim
+        "b": ("step",) + tuple(f"b_{w}" for w in m),                    # b, h2 -> pre, post
+        "h2_status": H2_STATUS,
+        "h1_state": ("step", "E") + tuple(f"C_{w}" for w in m) + tuple(f"A_{w}" for w in m),
+    }
+
+
+def sides(motors: Sequence[str]) -> tuple[list[int], list[int]]:
+    """The indices of the left and of the right motors: a motor's name ends in l or r for its side."""
+    return ([i for i, w in enumerate(motors) if w.endswith("l")],
+            [i for i, w in enumerate(motors) if w.endswith("r")])
+
+
+def label(layout: Sequence[str]) -> str:
+    return ",".join(layout)
 
 
 class BadMessage(ValueError):
     """A message that does not fit its topic's layout."""
 
 
-def check(topic: str, data) -> tuple[int, list[float]]:
-    """(step, values) of a message's data; BadMessage if its length, step or values are wrong."""
-    n = len(TOPICS[topic])
+def check(topic: str, layout: Sequence[str], data) -> tuple[int, list[float]]:
+    """(step, values) of a message's data on ``topic``; BadMessage if its length, step or values are wrong."""
+    n = len(layout)
     if len(data) != n:
-        raise BadMessage(f"{topic}: expected {n} entries ({label(topic)}), got {len(data)}")
+        raise BadMessage(f"{topic}: expected {n} entries ({label(layout)}), got {len(data)}")
     if not all(math.isfinite(v) for v in data):
         raise BadMessage(f"{topic}: non-finite entries {list(data)}")
     step = data[0]

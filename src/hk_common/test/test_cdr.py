@@ -6,7 +6,9 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from hk_common import cdr
-from hk_common.topics import TOPICS, BadMessage, check
+from hk_common.topics import BadMessage, check, topic_table
+
+TOPICS = topic_table(("fl", "fr", "rl", "rr"))
 
 
 @pytest.mark.parametrize("topic", sorted(TOPICS))
@@ -39,4 +41,4 @@ def test_foreign_layouts_and_garbage():
                                          ([1.0, 1e300, 0.0, 0.0, 0.0], "large")])
 def test_checks_refuse_malformed_data(data, match):
     with pytest.raises(BadMessage, match=match):
-        check("b", data)
+        check("b", TOPICS["b"], data)

@@ -13,7 +13,6 @@ from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
 from hk_common.spin import spin_node
-from hk_common.topics import WHEELS
 
 from .controller import save_state
 from .controllers import CONTROLLERS, H1NodeParams
@@ -24,7 +23,8 @@ class H1Node(HkNode):
         super().__init__("hk_h1", lambda params: CONTROLLERS[params.controller].Config, H1NodeParams,
                          fixed={k for cls in CONTROLLERS.values() for k in cls.FIXED}, **kwargs)
         cls = CONTROLLERS[self.params.controller]
-        self.controller = cls(len(WHEELS), len(WHEELS), derive_rng(self.params.seed, "h1"), self.config)
+        n = len(self.params.motors)                # one wheel-velocity sensor per motor
+        self.controller = cls(n, n, derive_rng(self.params.seed, "h1"), self.config)
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
         self.join = make_join(self.params.stepping, 1, self.act)

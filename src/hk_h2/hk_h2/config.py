@@ -26,10 +26,10 @@ class H2Config:
     decay_exploration: float = param(0.5, "exploration at the start of the decay", lo=0.0, hi=1.0)
     q_prior: float = param(1.0, "initial Q on the diagonal (goal left -> turn left, ...)")
     b_actions: tuple[float, ...] = param(PAPER_B_ACTIONS, "paradigm p: b vector of each action (left, straight, "
-                                         "right), wheels FL, FR, RL, RR", length=12, lo=0.0, lo_open=True,
-                                         read_only=True)
-    motor_actions: tuple[float, ...] = param(PAPER_MOTOR_ACTIONS, "paradigm m: wheel commands of each action",
-                                             length=12, lo=-1.0, hi=1.0, read_only=True)
+                                         "right), one factor per motor in the robot's order (Nimm4: FL, FR, RL, RR)",
+                                         multiple_of=3, lo=0.0, lo_open=True, read_only=True)
+    motor_actions: tuple[float, ...] = param(PAPER_MOTOR_ACTIONS, "paradigm m: motor commands of each action",
+                                             multiple_of=3, lo=-1.0, hi=1.0, read_only=True)
     steering_min_b: float = param(0.5, "paradigm s: b of the wheels on the goal's side at full steering",
                                   lo=0.0, hi=1.0, lo_open=True)
     steering_full_angle: float = param(45.0, "paradigm s: goal angle in degrees from which steering is full",
@@ -40,6 +40,13 @@ class H2Config:
     def validate(self) -> None:
         if self.reward_drift < self.reward_on_target:
             raise ConfigError("'reward_drift' must not be below 'reward_on_target'")
+
+    def check_motors(self, motors: int) -> None:
+        """ConfigError unless each action has one entry per motor of a robot with ``motors`` motors."""
+        for key in ("b_actions", "motor_actions"):
+            if len(getattr(self, key)) != 3 * motors:
+                raise ConfigError(f"'{key}' must have 3 x {motors} entries (three actions, one per motor of the "
+                                  f"robot), got {len(getattr(self, key))}")
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from hk_common.config import ConfigError, specs, updated
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.task import TaskConfig
-from hk_common.topics import LEFT_WHEELS, RIGHT_WHEELS, WHEELS
+from hk_common.topics import sides
 
 from .config import H2Config
 from .qlearning import QTable
@@ -34,12 +34,13 @@ class Decision:
 
 
 class GoalController:
-    """H2 for the task's goals, stepped once per control step with the robot's pose, its wheel sensors and the
-    active goal."""
+    """H2 for the task's goals and a robot with the named ``motors``, stepped once per control step with the
+    robot's pose, its wheel sensors and the active goal."""
 
-    def __init__(self, cfg: H2Config, task: TaskConfig, dt: float, rng: np.random.Generator,
+    def __init__(self, cfg: H2Config, task: TaskConfig, motors, dt: float, rng: np.random.Generator,
                  tables: list[QTable] | None = None):
-        self.cfg, self.dt, self.rng = cfg, dt, rng
+        cfg.check_motors(len(motors))
+        self.cfg, self.dt, self.rng, self.motors = cfg, dt, rng, tuple(motors)
         self.kind = PARADIGMS[cfg.paradigm]
         self.schedule = Schedule(task, dt)
         self.goals = np.reshape(task.goals, (-1, 2))
@@ -48,8 +49,8 @@ class GoalController:
         if tables is not None and len(tables) != n:
             raise ConfigError(f"{len(tables)} Q-tables given for {n} goals")
         self.tables = tables or [QTable(prior=cfg.q_prior) for _ in range(n)]
-        self.b_actions = np.reshape(cfg.b_actions, (3, len(WHEELS)))
-        self.motor_actions = np.reshape(cfg.motor_actions, (3, len(WHEELS)))
+        self.b_actions = np.reshape(cfg.b_actions, (3, len(motors)))
+        self.motor_actions = np.reshape(cfg.motor_actions, (3, len(motors)))
         self.alpha = np.zeros(n)
         self.old_alpha = np.zeros(n)
         self.old_state: np.ndarray | None = None
@@ -58,7 +59,7 @@ class GoalController:
         self.reward = 0.0
         self.rate, self.explore = 0.0, 0.0
         self.last_step = -1
-        self.b_rule = np.ones(len(WHEELS))
+        self.b_rule = np.ones(len(motors))
 
     def set_params(self, changes) -> None:
         """Run-time changes of rates and thresholds; the actions, the paradigm and the tick are fixed."""
@@ -80,11 +81,11 @@ class GoalController:
         if tick:
             self._tick(step, pose, wheel[0])
         if self.kind.h2_output == "motor_commands":
-            motors = np.zeros(len(WHEELS)) if self.action is None else self.motor_actions[self.action]
+            motors = np.zeros(len(self.motors)) if self.action is None else self.motor_actions[self.action]
             return Decision(None, motors.copy(), tick)
         if self.kind.policy == "steering_rule":
             return Decision(self.b_rule.copy(), None, tick)
-        b = np.ones(len(WHEELS)) if self.action is None else self.b_actions[self.action]
+        b = np.ones(len(self.motors)) if self.action is None else self.b_actions[self.action]
         return Decision(b.copy(), None, tick)
 
     def _tick(self, step: int, pose, wheel0: float) -> None:
@@ -103,7 +104,7 @@ class GoalController:
         self.state, self.reward = int(states[active]), rewards[active]
         self.old_alpha = self.alpha.copy()
         if self.kind.policy == "steering_rule":
-            self.b_rule = steering_b(self.alpha[active], cfg.steering_min_b, cfg.steering_full_angle)
+            self.b_rule = steering_b(self.alpha[active], cfg.steering_min_b, cfg.steering_full_angle, self.motors)
             return
         if self.old_state is not None:
             for table, s_old, s, r in zip(self.tables, self.old_state, states, rewards):
@@ -118,8 +119,9 @@ class GoalController:
                 "learning_rate": self.rate, "exploration": self.explore}
 
 
-def steering_b(alpha: float, min_b: float, full_angle: float) -> np.ndarray:
-    """b of the steering rule: the wheels on the goal's side (alpha < 0: left) slowed in proportion to |alpha|."""
-    b = np.ones(len(WHEELS))
-    b[LEFT_WHEELS if alpha < 0 else RIGHT_WHEELS] = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
+def steering_b(alpha: float, min_b: float, full_angle: float, motors) -> np.ndarray:
+    """b of the steering rule: the motors on the goal's side (alpha < 0: left) slowed in proportion to |alpha|."""
+    b = np.ones(len(motors))
+    left, right = sides(motors)
+    b[left if alpha < 0 else right] = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
     return b

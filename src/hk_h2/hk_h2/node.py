@@ -5,22 +5,23 @@ from __future__ import annotations
 
 import numpy as np
 
+from hk_common.config import ConfigError
 from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.schedule import PHASES
 from hk_common.seeding import derive_rng
 from hk_common.spin import spin_node
-from hk_common.topics import TOPICS
+from hk_common.topics import H2_STATUS, POSE, TASK
 
 from .config import H2Config, H2NodeParams
 from .goal_controller import GoalController
 from .qlearning import QTableError, load_tables, save_tables
 
 # Entries among a topic's values (which follow its step)
-_X = TOPICS["pose"].index("x") - 1
+_X = POSE.index("x") - 1
 POSE_XY_YAW = slice(_X, _X + 3)
-ACTIVE_GOAL = TOPICS["task"].index("active_goal") - 1
-STATUS = TOPICS["h2_status"][1:]
+ACTIVE_GOAL = TASK.index("active_goal") - 1
+STATUS = H2_STATUS[1:]
 
 
 class H2Node(HkNode):
@@ -32,8 +33,11 @@ class H2Node(HkNode):
                 tables = load_tables(self.params.q_table_in, len(self.task.goal_points))
             except QTableError as err:
                 raise SystemExit(f"hk_h2: {err}") from None
-        self.h2 = GoalController(self.config, self.task, self.params.control_dt, derive_rng(self.params.seed, "h2"),
-                                 tables)
+        try:
+            self.h2 = GoalController(self.config, self.task, self.params.motors, self.params.control_dt,
+                                     derive_rng(self.params.seed, "h2"), tables)
+        except ConfigError as err:
+            raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
         self.pub_out = self.publisher(self.h2.kind.h2_output)
         self.pub_status = self.publisher("h2_status")
         self.join = make_join(self.params.stepping, 3, self.act)

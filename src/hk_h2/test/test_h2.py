@@ -81,10 +81,11 @@ def test_q_table_prior_update_and_selection():
 
 
 NO_H1_PHASE = build(TaskConfig, {"h1_only_end": 0.0})
+NIMM4 = ("fl", "fr", "rl", "rr")
 
 
 def test_every_table_learns_from_the_shared_action_and_only_the_active_one_chooses():
-    h2 = GoalController(build(H2Config), NO_H1_PHASE, 0.1, np.random.default_rng(0))
+    h2 = GoalController(build(H2Config), NO_H1_PHASE, NIMM4, 0.1, np.random.default_rng(0))
     wheel = np.array([0.5, 0.5, 0.5, 0.5])
     h2.step(0, np.array([0.0, 0.0, 0.0]), wheel, 0)         # tick: states stored, an action chosen
     first = h2.action
@@ -99,7 +100,7 @@ def test_every_table_learns_from_the_shared_action_and_only_the_active_one_choos
 
 def test_the_active_goal_comes_from_outside_and_picks_the_table():
     pose, wheel = np.array([0.0, 0.0, 0.0]), np.ones(4)
-    h2 = GoalController(build(H2Config), NO_H1_PHASE, 0.1, np.random.default_rng(0))
+    h2 = GoalController(build(H2Config), NO_H1_PHASE, NIMM4, 0.1, np.random.default_rng(0))
     h2.tables[2].q[:] = [[0, 0, 5], [0, 0, 5], [0, 0, 5]]    # goal 2's table: always turn right
     h2.cfg = build(H2Config, {"exploration": 0.0})
     h2.step(0, pose, wheel, 2)
@@ -113,7 +114,7 @@ def test_the_active_goal_comes_from_outside_and_picks_the_table():
 def test_paradigm_outputs():
     pose, wheel = np.array([0.0, 0.0, 0.0]), np.ones(4)
     for paradigm, key in (("p", "b"), ("h", "b"), ("m", "motors")):
-        h2 = GoalController(build(H2Config, {"paradigm": paradigm}), NO_H1_PHASE, 0.1, np.random.default_rng(1))
+        h2 = GoalController(build(H2Config, {"paradigm": paradigm}), NO_H1_PHASE, NIMM4, 0.1, np.random.default_rng(1))
         d = h2.step(0, pose, wheel, 0)
         out = getattr(d, key)
         assert out is not None and out.shape == (4,)
@@ -169,8 +170,10 @@ def test_bad_h2_config_is_refused():
         build(H2Config, {"b_actions": [0.0] * 12})
     with pytest.raises(ConfigError, match="unknown key"):
         build(H2Config, {"goals": [0.0, 0.0]})             # the task's, not H2's
-    h2 = GoalController(build(H2Config), TaskConfig(), 0.1, np.random.default_rng(0))
+    h2 = GoalController(build(H2Config), TaskConfig(), NIMM4, 0.1, np.random.default_rng(0))
     with pytest.raises(ConfigError, match="only be set at start"):
         h2.set_params({"b_actions": [1.0] * 12})
+    with pytest.raises(ConfigError, match="'b_actions' must have 3 x 6 entries"):
+        GoalController(build(H2Config), TaskConfig(), NIMM4 + ("ml", "mr"), 0.1, np.random.default_rng(0))
     h2.set_params({"exploration": 0.2})
     assert h2.cfg.exploration == 0.2

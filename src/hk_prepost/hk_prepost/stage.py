@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hk_common.config import ConfigError
 from hk_common.joins import make_join
 from hk_common.node import HkNode
 
@@ -15,9 +16,11 @@ class PrePostStage(HkNode):
     the b in force before the step), 0 with b_k (post-processing)."""
 
     def __init__(self, name: str, data_topic: str, b_offset: int, **kwargs):
-        # initial_b only matters before the first step.
-        super().__init__(name, PrePostConfig, fixed=("motors", "sensor_map", "initial_b"), **kwargs)
-        self.prepost = self.config.make()
+        super().__init__(name, PrePostConfig, **kwargs)
+        try:
+            self.prepost = self.config.make(len(self.params.motors))
+        except ConfigError as err:
+            raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
         self.last_b = self.prepost.b
         self.join = make_join(self.params.stepping, 2, self.process, offsets=[0, b_offset],
                               initial=[None, self.prepost.b])

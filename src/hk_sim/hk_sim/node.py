@@ -18,6 +18,7 @@ from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
 
 from .config import SimConfig, SimNodeParams
+from .robot import WHEEL_NAMES
 from .world import WHEELS, CommandError, Simulator
 
 RUNTIME_KEYS = {"defect_time"}
@@ -29,6 +30,9 @@ class SimNode(HkNode):
         super().__init__("hk_sim", SimConfig, SimNodeParams, task=True, fixed=fixed, **kwargs)
         try:
             self.task.check_inside(self.config.arena_size / 2)
+            if self.params.motors != WHEEL_NAMES:
+                raise ConfigError(f"'motors' must name the body's motors {list(WHEEL_NAMES)}, got "
+                                  f"{list(self.params.motors)}")
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
         self.sim = Simulator(self.config, self.task.goal_points, gui=self.params.gui)

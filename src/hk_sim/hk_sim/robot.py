@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import pybullet as p
 
-from hk_common.topics import WHEELS
-
 BODY_RADIUS = 0.25        # capsule radius = size / 4
 BODY_LENGTH = 0.4         # capsule cylinder length = size / 2.5
 BODY_MASS = 8.0
@@ -19,7 +17,9 @@ WHEEL_Y = BODY_RADIUS + 1.0 / 20.0        # 0.3 m to the side: width/2 + wheel t
 WHEEL_Z = -0.6 * 2 * BODY_RADIUS + WHEEL_RADIUS  # -0.133 m: the body rides 0.3 m above the ground
 RIDE_HEIGHT = WHEEL_RADIUS - WHEEL_Z
 
-WHEEL_NAMES = WHEELS                      # the layout every per-wheel topic uses
+# The robot's motors, one wheel each (front left, front right, rear left, rear right; the last letter is the
+# side): every node gets these names (the motors parameter), and they size H1, b and the per-motor topics.
+WHEEL_NAMES = ("fl", "fr", "rl", "rr")
 # Wheel order FL, FR, RL, RR; left wheels at +y in this frame.
 WHEEL_OFFSETS = ((WHEEL_X, WHEEL_Y, WHEEL_Z), (WHEEL_X, -WHEEL_Y, WHEEL_Z),
                  (-WHEEL_X, WHEEL_Y, WHEEL_Z), (-WHEEL_X, -WHEEL_Y, WHEEL_Z))
