@@ -13,17 +13,18 @@ import argparse
 import json
 import os
 import platform
+import signal
 import statistics
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 
 from hk_common.config import build
 from hk_h1.homeokinetic import Homeokinetic, HomeokineticConfig
 from hk_prepost.framework import Framework, PrePost
+from hk_sim.bullet import p
 from hk_sim.config import SimConfig
 from hk_sim.world import Simulator, drive
 
@@ -144,6 +145,54 @@ def graph(args) -> dict:
         out[f"{name}_rss_mb_nodes"] = summary["rss_mb"].get("nodes", 0.0)
         out[f"{name}_rss_mb_supervisor"] = summary["rss_mb"].get("supervisor", 0.0)
     out["target"] = "composed >= 85 % of batch, processes >= 50 % of batch"
+    return out
+
+
+# The floor of a call that lists nodes: a bare rclpy process that waits until it sees the run's nodes (rmw_fastrtps
+# learns node names from its transient-local ros_discovery_info topic, the topics from DDS discovery itself).
+NODE_DISCOVERY_FLOOR = """
+import json, sys
+import rclpy
+from hk_common.discovery import configure_discovery
+configure_discovery()
+info = json.load(open(sys.argv[1]))
+rclpy.init(domain_id=info["domain_id"])
+node = rclpy.create_node("floor")
+want = {(n, info["namespace"]) for n in info["nodes"]}
+while not want <= set(node.get_node_names_and_namespaces()):
+    rclpy.spin_once(node, timeout_sec=0.01)
+"""
+
+
+@bench
+def cli(args) -> dict:
+    """Wall time of one hkros2.py call against a graph that is up (real time at factor 1, so the machine is
+    otherwise idle), beside the floors: a Python process that only starts rclpy and makes a node, and one that
+    also waits until it sees the graph's nodes."""
+    import subprocess
+    import tempfile
+    root = Path(__file__).resolve().parents[1]
+    floor = "import rclpy; rclpy.init(); rclpy.create_node('floor'); rclpy.shutdown()"
+    out = {"floor_rclpy_start_s": timed(lambda: subprocess.run([sys.executable, "-c", floor], check=True),
+                                        args.repeats)}
+    with tempfile.TemporaryDirectory() as tmp:
+        graph = subprocess.Popen([sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--realtime",
+                                  "--steps", "100000", "--run-dir", tmp], start_new_session=True)
+        try:
+            while not (Path(tmp) / "graph.json").exists():
+                time.sleep(0.1)
+            time.sleep(3.0)                                  # the graph up and stepping
+            out["floor_node_discovery_s"] = timed(lambda: subprocess.run(
+                [sys.executable, "-c", NODE_DISCOVERY_FLOOR, str(Path(tmp) / "graph.json")], check=True),
+                args.repeats)
+            for verb in (["node", "list"], ["topic", "list"], ["param", "get", "/hk/hk_h1", "eps"]):
+                cmd = [sys.executable, str(root / "scripts" / "hkros2.py"), "--run", tmp, *verb]
+                out[f"{'_'.join(verb[:2])}_s"] = timed(lambda: subprocess.run(cmd, check=True, capture_output=True),
+                                                       args.repeats)
+        finally:
+            os.killpg(graph.pid, signal.SIGINT)
+            graph.wait(timeout=30)
+    out["target"] = "each call under 1.5 s (node list: at most its floor, node discovery, plus 0.3 s)"
     return out
 
 

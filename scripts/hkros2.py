@@ -1,8 +1,11 @@
 #!/usr/bin/env python3
 """A small stand-in for the stock `ros2` CLI (not installable from PyPI), on rclpy, with the same verbs and output
-shape. It finds a running graph by its domain id (`--domain-id`, $ROS_DOMAIN_ID, or --run RUN_DIR/graph.json).
+shape. It finds a running graph by its run directory (--run RUN_DIR: its graph.json names the domain and the
+nodes), by its domain id (--domain-id, $ROS_DOMAIN_ID), or else the one graph that run_graph.py runs on this
+machine (with several, it lists them to pick from).
 
     hkros2.py [--domain-id N | --run RUN_DIR] node list
+    hkros2.py ... node info NODE
     hkros2.py ... topic list [-t]
     hkros2.py ... topic info TOPIC
     hkros2.py ... topic echo TOPIC [--once]
@@ -43,8 +46,13 @@ def parse_args(argv=None):
     return ap.parse_args(argv)
 
 
+# How long an answer must stay the same to count as the whole graph: short when the run's graph.json says what
+# to expect (it is all there), longer when nothing says.
+SETTLE_EXPECTED_S, SETTLE_UNKNOWN_S = 0.1, 1.0
+
+
 class Cli:
-    def __init__(self, domain_id: int, timeout: float):
+    def __init__(self, domain_id: int, timeout: float, expected: dict[str, set[str]] | None = None):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         configure_discovery()
@@ -52,21 +60,38 @@ class Cli:
         self.node = rclpy.create_node("hkros2_cli")
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.node)
-        self.timeout = timeout
+        self.timeout, self.expected, self.domain_id = timeout, expected or {}, domain_id
 
-    def discovered(self, look):
-        """Poll ``look()`` until its answer has not changed for 2 s (discovery takes 20-130 ms, at times more
-        than a second) or the timeout ends; return the last answer."""
+    def nodes(self) -> set[str]:
+        return {f"{ns.rstrip('/')}/{name}" for name, ns in self.node.get_node_names_and_namespaces()
+                if name != "hkros2_cli"}
+
+    def topics(self) -> set[str]:
+        return {name for name, _ in self.node.get_topic_names_and_types()}
+
+    def wait_for_graph(self, what: str = "nodes") -> None:
+        """Spin until the graph's nodes (or topics) are discovered: all that the run names, or, with no run to
+        say, until the list stops changing; warn on the timeout (under load discovery can take seconds)."""
+        look = self.nodes if what == "nodes" else self.topics
+        expected = self.expected.get(what, set())
         end = time.monotonic() + self.timeout
+        settle = SETTLE_EXPECTED_S if expected else SETTLE_UNKNOWN_S
         last, since = None, time.monotonic()
         while time.monotonic() < end:
-            self.spin(0.1)
+            self.spin(0.01)
             now = look()
             if now != last:
                 last, since = now, time.monotonic()
-            elif now and time.monotonic() - since >= 2.0:
-                break
-        return last
+            if (expected <= now if expected else bool(now)) and time.monotonic() - since >= settle:
+                return
+        found = look()
+        if expected and not expected <= found:
+            print(f"warning: {len(expected & found)} of the run's {len(expected)} {what} discovered within "
+                  f"{self.timeout:g} s (missing: {', '.join(sorted(expected - found))}); raise --timeout on a "
+                  f"busy machine", file=sys.stderr)
+        elif not found:
+            print(f"warning: no {what} discovered in ROS domain {self.domain_id} within {self.timeout:g} s",
+                  file=sys.stderr)
 
     def spin(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -75,10 +100,12 @@ class Cli:
 
     def call(self, srv_type, name, request):
         client = self.node.create_client(srv_type, name)
-        if not client.wait_for_service(timeout_sec=self.timeout):
-            raise SystemExit(f"no such node or service: {name}")
-        future = client.call_async(request)
         end = time.monotonic() + self.timeout
+        while not client.service_is_ready():          # (rclpy's wait_for_service looks only every 0.25 s)
+            if time.monotonic() > end:
+                raise SystemExit(f"no such node or service: {name}")
+            self.executor.spin_once(timeout_sec=0.01)
+        future = client.call_async(request)
         while not future.done() and time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.05)
         if not future.done():
@@ -87,28 +114,47 @@ class Cli:
 
     # -- node ----------------------------------------------------------------------------------------------------
     def node_list(self):
-        for name, ns in sorted(self.discovered(self.node.get_node_names_and_namespaces)):
-            if name != "hkros2_cli":
-                print(f"{ns.rstrip('/')}/{name}")
+        self.wait_for_graph()
+        for name in sorted(self.nodes()):
+            print(name)
+
+    def node_info(self, full_name: str):
+        """What `ros2 node info` prints: the node's subscribers, publishers, service servers and clients."""
+        self.wait_for_graph()
+        self.wait_for_graph("topics")
+        if full_name not in self.nodes():
+            raise SystemExit(f"Unable to find node '{full_name}'")
+        ns, _, name = full_name.rpartition("/")
+        ns = ns or "/"
+        sections = (("Subscribers", self.node.get_subscriber_names_and_types_by_node),
+                    ("Publishers", self.node.get_publisher_names_and_types_by_node),
+                    ("Service Servers", self.node.get_service_names_and_types_by_node),
+                    ("Service Clients", self.node.get_client_names_and_types_by_node))
+        print(full_name)
+        for title, look in sections:
+            print(f"  {title}:")
+            for topic, types in sorted(look(name, ns)):
+                print(f"    {topic}: {', '.join(types)}")
+        print("  Action Servers:\n  Action Clients:")
 
     # -- topic ---------------------------------------------------------------------------------------------------
     def topic_list(self, show_types: bool):
-        for name, types in sorted(self.discovered(self.node.get_topic_names_and_types)):
+        self.wait_for_graph("topics")
+        for name, types in sorted(self.node.get_topic_names_and_types()):
             print(f"{name} [{', '.join(types)}]" if show_types else name)
 
     def topic_type(self, topic: str) -> str:
-        end = time.monotonic() + self.timeout
-        types = None
-        while not types and time.monotonic() < end:
-            self.spin(0.05)
-            types = dict(self.node.get_topic_names_and_types()).get(topic)
+        self.wait_for_graph("topics")
+        types = dict(self.node.get_topic_names_and_types()).get(topic)
         if not types:
             raise SystemExit(f"Unknown topic '{topic}'")
         return types[0]
 
     def topic_info(self, topic: str):
+        # The counts need every endpoint: wait for the nodes too (their names arrive after their endpoints).
+        self.wait_for_graph("nodes")
         kind = self.topic_type(topic)
-        pubs, subs = self.discovered(lambda: (self.node.count_publishers(topic), self.node.count_subscribers(topic)))
+        pubs, subs = self.node.count_publishers(topic), self.node.count_subscribers(topic)
         print(f"Type: {kind}")
         print(f"Publisher count: {pubs}")
         print(f"Subscription count: {subs}")
@@ -168,7 +214,11 @@ class Cli:
         result = self.call(SetParameters, f"{node}/set_parameters",
                            SetParameters.Request(parameters=[Parameter(name=name, value=value)]))
         r = result.results[0]
-        print("Set parameter successful" if r.successful else f"Setting parameter failed: {r.reason}")
+        reason = r.reason
+        typed = yaml.safe_load(text)
+        if not r.successful and isinstance(typed, int) and not isinstance(typed, bool) and "DOUBLE" in reason:
+            reason += f" (ROS parameters are typed: write {typed}.0 for a floating-point parameter)"
+        print("Set parameter successful" if r.successful else f"Setting parameter failed: {reason}")
         return 0 if r.successful else 1
 
 
@@ -215,21 +265,54 @@ def to_parameter_value(value):
     return ParameterValue(type=T.PARAMETER_STRING, string_value=str(value))
 
 
+def find_graph(args) -> tuple[int, dict[str, set[str]] | None]:
+    """(domain id, the nodes the run names, if known) of the graph the arguments point at; SystemExit with the
+    reason (and the running graphs to pick from) when they point at none."""
+    from hk_bringup.processes import running_graphs
+    if args.run is not None:
+        return run_graph_info(args.run)
+    if args.domain_id is not None:
+        return args.domain_id, None
+    if "ROS_DOMAIN_ID" in os.environ:
+        return int(os.environ["ROS_DOMAIN_ID"]), None
+    graphs = running_graphs()
+    if len(graphs) == 1:
+        domain, run_dir = graphs[0]
+        print(f"(the graph running in ROS domain {domain}: {run_dir})", file=sys.stderr)
+        return run_graph_info(Path(run_dir)) if (Path(run_dir) / "graph.json").exists() else (domain, None)
+    if not graphs:
+        raise SystemExit("no graph of run_graph.py is running on this machine (none holds a domain lock); start "
+                         "one, or give --run RUN_DIR or --domain-id N (or set ROS_DOMAIN_ID) for another graph")
+    listing = "\n".join(f"  --domain-id {d}    {run_dir}" for d, run_dir in graphs)
+    raise SystemExit(f"{len(graphs)} graphs are running; pick one with --run RUN_DIR or --domain-id N:\n{listing}")
+
+
+def run_graph_info(run_dir: Path) -> tuple[int, dict[str, set[str]]]:
+    try:
+        info = json.loads((run_dir / "graph.json").read_text())
+    except (OSError, ValueError) as err:
+        raise SystemExit(f"{run_dir}: no readable graph.json ({getattr(err, 'strerror', None) or err}): not a run "
+                         f"directory of run_graph.py, or its graph has not come up yet") from None
+    ns = info.get("namespace", "/hk").rstrip("/")
+    return info["domain_id"], {"nodes": {f"{ns}/{n}" for n in info.get("nodes", info.get("pids", {}))},
+                               "topics": set(info.get("topics", []))}
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
-    domain = args.domain_id
-    if args.run is not None:
-        domain = json.loads((args.run / "graph.json").read_text())["domain_id"]
-    if domain is None:
-        domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
-    cli = Cli(domain, args.timeout)
     verb, rest = f"{args.noun} {args.verb}", args.rest
-    need = {"node list": 0, "topic list": 0, "topic info": 1, "topic echo": 1, "topic hz": 1, "param list": 1,
-            "param get": 2, "param set": 3}
-    if verb not in need or len(rest) != need[verb]:
-        print(f"usage: see --help ({verb!r} takes {need.get(verb, '?')} argument(s))", file=sys.stderr)
+    need = {"node list": 0, "node info": 1, "topic list": 0, "topic info": 1, "topic echo": 1, "topic hz": 1,
+            "param list": 1, "param get": 2, "param set": 3}
+    if verb not in need:
+        print(f"error: unknown command {verb!r}; known: {', '.join(need)}", file=sys.stderr)
         return 2
-    run = {"node list": lambda: cli.node_list(), "topic list": lambda: cli.topic_list(args.show_types),
+    if len(rest) != need[verb]:
+        print(f"error: {verb!r} takes {need[verb]} argument(s), got {len(rest)}: see --help", file=sys.stderr)
+        return 2
+    domain, expected = find_graph(args)
+    cli = Cli(domain, args.timeout, expected)
+    run = {"node list": lambda: cli.node_list(), "node info": lambda: cli.node_info(*rest),
+           "topic list": lambda: cli.topic_list(args.show_types),
            "topic info": lambda: cli.topic_info(*rest), "topic echo": lambda: cli.topic_echo(rest[0], args.once),
            "topic hz": lambda: cli.topic_hz(rest[0], args.window), "param list": lambda: cli.param_list(*rest),
            "param get": lambda: cli.param_get(*rest), "param set": lambda: cli.param_set(*rest)}[verb]

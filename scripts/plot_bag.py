@@ -17,6 +17,7 @@ import numpy as np
 from hk_bringup.bag import BagError, read_arrays
 from hk_bringup.params import load_experiment
 from hk_common.config import ConfigError
+from hk_common.schedule import Schedule
 from hk_common.topics import topic_table
 from hk_sim.trace import plot_traces, plt
 
@@ -24,6 +25,23 @@ from hk_sim.trace import plot_traces, plt
 def by_step(rows) -> np.ndarray:
     """Rows ordered by step, one per step (data only)."""
     return np.array(sorted({int(d[0]): d for _, d in rows}.values()))
+
+
+def mark_stages(axes, schedule: Schedule, steps: int, dt: float) -> None:
+    """A dotted line where each stage of the run begins, named on the top panel; the test windows shaded."""
+    top = axes[0].get_xaxis_transform()
+    previous = None
+    for k in range(steps):
+        stage = schedule.stage(k)
+        if stage != previous:
+            for ax in axes:
+                ax.axvline(k * dt, color="0.5", ls=":", lw=0.8)
+            axes[0].text(k * dt, 1.02, stage, transform=top, fontsize=7, rotation=20, ha="left", va="bottom")
+            previous = stage
+    for a, b in schedule.windows.values():
+        if a < steps:
+            for ax in axes:
+                ax.axvspan(a * dt, min(b, steps) * dt, color="tab:green", alpha=0.07)
 
 
 def main(argv=None) -> int:
@@ -57,12 +75,14 @@ def main(argv=None) -> int:
     b = by_step(arrays.get("b", []))
     if len(b):
         axes[1].plot(b[:, 0] * cfg.sim.control_dt, b[:, 1:], lw=0.6)
+        axes[1].legend(layouts["b"][1:], fontsize=7, ncol=4)
     axes[1].set_ylabel("b")
     task = by_step(arrays.get("task", []))
     if len(task):
         axes[2].step(task[:, 0] * cfg.sim.control_dt, task[:, layouts["task"].index("active_goal")], where="post")
     axes[2].set_ylabel("active goal")
     axes[2].set_xlabel("simulated time / s")
+    mark_stages(axes, Schedule(cfg.task, cfg.sim.control_dt), len(pose), cfg.sim.control_dt)
     fig.tight_layout()
     fig.savefig(out / "timeline.png", dpi=100)
     plt.close(fig)

@@ -34,10 +34,12 @@ def parse_args(argv=None):
     ap.add_argument("--paradigm", choices=tuple(PARADIGMS), help="override the config's paradigm: p framework, "
                     "h pure homeokinesis, m manual motor primitives, s steering rule over b")
     ap.add_argument("--seed", type=int, help="override the config's seed")
-    ap.add_argument("--steps", type=int, help="stop after this many control steps (default: the whole schedule)")
+    ap.add_argument("--steps", type=int, help="stop after this many control steps; one step is 0.1 s of simulated "
+                    "time (default: the whole schedule, 19600 steps = 1960 s)")
     ap.add_argument("--composed", action="store_true", help="all nodes in one process on one executor")
     ap.add_argument("--realtime", action="store_true", help="step at wall-clock rate instead of lock-step")
-    ap.add_argument("--factor", type=float, default=1.0, help="with --realtime: simulated s per wall-clock s")
+    ap.add_argument("--factor", type=float, help="with --realtime: simulated s per wall-clock s (default 1; "
+                    "hkros2.py param set /hk/hk_sim realtime_factor changes it during the run)")
     ap.add_argument("--gui", action="store_true", help="open the pybullet window (needs a display; best with "
                     "--realtime)")
     ap.add_argument("--video", type=Path, metavar="FILE", help="after the run, render it to this video file "
@@ -63,7 +65,10 @@ def main(argv=None) -> int:
         cfg = load_experiment(args.config, paradigm=args.paradigm, **overrides)
         if args.steps is not None and args.steps < 1:
             raise ConfigError("--steps must be positive")
-        if args.factor <= 0:
+        if args.factor is not None and not args.realtime:
+            raise ConfigError("--factor sets the pace of --realtime stepping; lock-step runs as fast as it can: "
+                              "add --realtime, or leave --factor out")
+        if args.factor is not None and args.factor <= 0:
             raise ConfigError("--factor must be positive")
         if args.stall_timeout <= 0:
             raise ConfigError("--stall-timeout must be positive")
@@ -73,7 +78,7 @@ def main(argv=None) -> int:
             raise ConfigError(str(err)) from None
         run_dir = args.run_dir or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}_{cfg.paradigm}_s{cfg.seed}"
         sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
-                         stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor,
+                         stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor or 1.0,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
                          steps=args.steps, gui=args.gui, stall_timeout=args.stall_timeout, wait_for=wait_for)
     except ConfigError as err:
@@ -90,8 +95,11 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"interrupted; what was recorded so far is in {run_dir}", file=sys.stderr)
         return 130
-    say(f"done in {summary['wall_s']:.1f} s: goals in the normal test {summary['goals_normal']}, "
-        f"in the defective test {summary['goals_defect']}")
+    goals = [f"{summary[f'goals_{w}']} in the {'normal' if w == 'normal' else 'defective'} test"
+             + ("" if seen == "complete" else " (so far)")
+             for w, seen in summary["test_windows"].items() if seen != "not reached"]
+    say(f"done in {summary['wall_s']:.1f} s ({', '.join(summary['stages'])}): "
+        + (f"goals {', '.join(goals)}" if goals else "no test window reached, so no goals counted"))
     say(f"results: {run_dir} (summary.json, trajectory.csv, trace.png, bag/)")
     if args.video:
         frames = make_video(run_dir, args.video)

@@ -121,13 +121,13 @@ def test_each_alternative_runs_in_the_graph_exactly_as_in_the_batch_runner(tmp_p
 def test_a_run_renders_to_a_video_with_one_frame_per_half_second(tmp_path):
     import imageio_ffmpeg
 
-    from hk_bringup.results import write_run_dir
+    from hk_bringup.results import summarize, write_run_dir
     from hk_bringup.video import make_video
     cfg = load_experiment(ROOT / "config" / "paper.yaml")
     run = Run(cfg)
     trace = np.array([run.step() for _ in range(100)])
     run.close()
-    write_run_dir(tmp_path, cfg, trace, {"goals_normal": 0}, None)
+    write_run_dir(tmp_path, cfg, trace, summarize(cfg, trace, 0.0, False, "batch"), None)
     out = tmp_path / "run.mp4"
     assert make_video(tmp_path, out, speed=10.0) == 20          # 10 s simulated at 10x, 20 frames per s
     reader = imageio_ffmpeg.read_frames(str(out))

@@ -127,6 +127,59 @@ def test_lockstep_graph_is_bit_identical_to_the_batch_runner(tmp_path, composed)
     assert np.array_equal(graph, batch)
 
 
+def test_the_realtime_factor_can_be_changed_during_the_run(tmp_path):
+    import subprocess
+    import sys
+    proc = start_graph(tmp_path, "--realtime", "--factor", "1", "--steps", "100000")
+    try:
+        info = wait_graph_info(tmp_path, proc)
+        probe = Probe(info["domain_id"])
+        probe.listen("/hk/pose")
+        wait_for_step(tmp_path, proc, probe, 5)
+
+        def rate(seconds: float) -> float:
+            first = probe.last_step
+            t0 = time.monotonic()
+            probe.spin(seconds)
+            return (probe.last_step - first) / (time.monotonic() - t0)
+        slow = rate(2.0)
+        out = subprocess.run([sys.executable, str(ROOT / "scripts" / "hkros2.py"), "--run", str(tmp_path), "param",
+                              "set", "/hk/hk_sim", "realtime_factor", "10.0"], capture_output=True, text=True,
+                             timeout=60)
+        assert out.returncode == 0 and "successful" in out.stdout
+        probe.spin(0.5)
+        fast = rate(2.0)
+        probe.close()
+        assert 5 < slow < 15 and fast > 3 * slow, (slow, fast)      # 10 steps/s, then 100 on an idle machine
+    finally:
+        interrupt(proc)
+    assert "realtime_factor 10: a control step every 0.01 s" in (tmp_path / "logs" / "hk_sim.log").read_text()
+
+
+def test_a_short_run_says_what_it_covered_and_counts_no_test_it_did_not_reach(tmp_path):
+    proc = start_graph(tmp_path, "--steps", "700")
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["stages"] == ["H1 alone", "learning"]
+    assert summary["test_windows"] == {"normal": "not reached", "defect": "not reached"}
+    assert summary["goals_normal"] is None and summary["goals_defect"] is None
+    # No banner of pybullet's anywhere: not on the command line, not in the simulator's log.
+    assert "pybullet build time" not in err + (tmp_path / "logs" / "hk_sim.log").read_text()
+    assert "t = 60.0 s (step 600): learning" in (tmp_path / "logs" / "hk_sim.log").read_text()
+
+
+def test_the_command_line_refuses_what_would_be_ignored():
+    import subprocess
+    import sys
+    run_graph = [sys.executable, str(ROOT / "scripts" / "run_graph.py")]
+    out = subprocess.run([*run_graph, "--factor", "2", "--steps", "10"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "--factor sets the pace of --realtime stepping" in out.stderr
+    out = subprocess.run([*run_graph, "--help"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0 and "one step is 0.1 s of simulated time" in " ".join(out.stdout.split())
+    assert "pybullet build time" not in out.stdout + out.stderr
+
+
 def test_realtime_stepping_follows_the_wall_clock(tmp_path):
     proc = start_graph(tmp_path, "--realtime", "--factor", "10", "--steps", "100")
     assert proc.wait(timeout=120) == 0, proc.stderr.read()

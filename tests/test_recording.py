@@ -38,8 +38,8 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     assert np.array_equal(task[:, 1], columns(trace, "active_goal")[:, 0])
     summary = json.loads((tmp_path / "summary.json").read_text())
     last = dict(zip(TOPICS["task"], task[-1]))
-    assert (last["reached_normal"], last["reached_defect"], last["reached_other"]) == (
-        summary["goals_normal"], summary["goals_defect"], summary["goals_outside_tests"])
+    assert last["reached_other"] == summary["goals_outside_tests"]
+    assert last["reached_normal"] == last["reached_defect"] == 0 and summary["goals_normal"] is None
     assert "malformed: 0" in out.stdout
 
 
@@ -88,8 +88,10 @@ def test_a_parameter_changed_during_a_realtime_run_takes_effect_at_once_and_is_r
     arrays, _ = read_arrays(tmp_path / "bag", {t: TOPICS[t] for t in ("h2_status", "h1_state")})
     col = TOPICS["h2_status"].index("exploration")
     explore = [(d[0], d[col]) for _, d in sorted(arrays["h2_status"]) if d[0] >= 650]
-    switches = [k for (k, a), (_, b) in zip(explore, explore[1:]) if a != b]
-    assert len(switches) == 1 and asked_at <= switches[0] <= done_by      # once, at the moment it was set
+    switches = [k for (k, a), (_, b) in zip(explore, explore[1:]) if a != b]       # the last step of the old value
+    # Once, at the moment it was set: the first step with the new value is one H2 had not yet taken when the
+    # probe (which may be ahead of H2) asked, and no later than the step the probe saw after the answer.
+    assert len(switches) == 1 and asked_at <= switches[0] + 1 <= done_by
     assert {v for k, v in explore if k <= switches[0]} == {0.9}
     assert {v for k, v in explore if k > switches[0]} == {0.2}
     state = np.array([d for _, d in arrays["h1_state"] if d[0] > done_by + 10])

@@ -97,10 +97,11 @@ def test_an_h2_that_claims_false_goals_does_not_change_the_score(tmp_path):
     forged = [d for _, d in arrays["task"] if d[2] == 999.0]
     # Its forged task messages beside the referee's (the last one may come after the stop).
     assert len(arrays["task"]) - len(forged) == 300 and len(forged) >= 299
-    # The score is the referee's, from the poses: goal 0 reached (outside the tests, which 30 s do not reach).
-    assert goals_reached(load_experiment(ROOT / "config" / "paper.yaml"), trace) == {
-        "normal": summary["goals_normal"], "defect": summary["goals_defect"], "other": summary["goals_outside_tests"]}
-    assert (summary["goals_normal"], summary["goals_defect"]) == (0, 0) and summary["goals_outside_tests"] >= 1
+    # The score is the referee's, from the poses: goal 0 reached, outside the tests (which 30 s do not reach: no
+    # count for them at all).
+    assert goals_reached(load_experiment(ROOT / "config" / "paper.yaml"), trace)["other"] == \
+        summary["goals_outside_tests"] >= 1
+    assert (summary["goals_normal"], summary["goals_defect"]) == (None, None)
 
 
 def test_a_users_h1_as_an_executable(tmp_path):

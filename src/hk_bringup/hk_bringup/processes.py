@@ -20,16 +20,21 @@ class GraphError(RuntimeError):
     """The graph could not start, or a node died during the run."""
 
 
-class DomainLock:
-    """Holds a ROS domain id for this run so that two supervisors on one machine never share one."""
+LOCK_DIR = Path(tempfile.gettempdir())
+LOCK_PREFIX = "hk_ros_domain_"
 
-    def __init__(self, domain_id: int | None):
+
+class DomainLock:
+    """Holds a ROS domain id for this run so that two supervisors on one machine never share one; the lock file
+    names the run directory, so that tools can find the running graphs (running_graphs)."""
+
+    def __init__(self, domain_id: int | None, run_dir: Path | None = None):
         self.file = None
         candidates = [domain_id] if domain_id is not None else range(100, 200)
         for d in candidates:
             if not 0 <= d <= 232:
                 raise ConfigError(f"ROS_DOMAIN_ID must be in 0..232, got {d}")
-            f = open(Path(tempfile.gettempdir()) / f"hk_ros_domain_{d}.lock", "w")
+            f = open(LOCK_DIR / f"{LOCK_PREFIX}{d}.lock", "a+")      # not "w": that would empty a held one
             try:
                 fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
@@ -37,6 +42,9 @@ class DomainLock:
                 if domain_id is not None:
                     raise GraphError(f"ROS_DOMAIN_ID {d} is in use by another supervisor") from None
                 continue
+            f.truncate(0)
+            f.write(str(Path(run_dir).resolve()) if run_dir else "")
+            f.flush()
             self.file, self.domain_id = f, d
             return
         raise GraphError("no free ROS domain id in 100..199")
@@ -45,6 +53,22 @@ class DomainLock:
         if self.file:
             self.file.close()
             self.file = None
+
+
+def running_graphs() -> list[tuple[int, str]]:
+    """(domain id, run directory) of every graph whose supervisor runs on this machine now."""
+    found = []
+    for path in sorted(LOCK_DIR.glob(f"{LOCK_PREFIX}*.lock")):
+        try:
+            domain = int(path.stem.removeprefix(LOCK_PREFIX))
+            with open(path) as f:
+                try:
+                    fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)    # free: no supervisor holds it
+                except OSError:
+                    found.append((domain, f.read().strip()))
+        except (OSError, ValueError):
+            continue
+    return sorted(found)
 
 
 class NodeProcesses:

@@ -70,9 +70,13 @@ def goals_reached(cfg: ExperimentConfig, trace: np.ndarray) -> dict:
 def summarize(cfg: ExperimentConfig, trace: np.ndarray, wall: float, complete: bool, graph: str, **extra) -> dict:
     """summary.json of a run, batch or graph alike; ``extra`` adds what only one of them measures."""
     reached = goals_reached(cfg, trace)
+    schedule = Schedule(cfg.task, cfg.sim.control_dt)
+    coverage = schedule.coverage(len(trace))
+    # A test window the run never reached has no count (null), not 0 goals.
+    goals = {f"goals_{w}": reached[w] if coverage[w] != "not reached" else None for w in coverage}
     return {"paradigm": cfg.paradigm, "seed": cfg.seed, "complete": complete, "steps": int(len(trace)),
             "simulated_s": float(len(trace) * cfg.sim.control_dt), "wall_s": wall, "graph": graph, **extra,
-            "goals_normal": reached["normal"], "goals_defect": reached["defect"],
+            "stages": schedule.stages(len(trace)), "test_windows": coverage, **goals,
             "goals_outside_tests": reached["other"], **window_stats(cfg, trace)}
 
 
@@ -92,9 +96,15 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
     if h1 is not None:
         save_state(run_dir / "h1_state.json", h1)
     a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
-    xy = columns(trace[a:b] if len(trace) > a else trace, "x", "y")
-    plot_traces(run_dir / "trace.png", cfg.sim, [(f"paradigm {cfg.paradigm}, seed {cfg.seed}: normal test, "
-                                                  f"{summary['goals_normal']} goals", xy)], cfg.task)
+    title = f"paradigm {cfg.paradigm}, seed {cfg.seed}: "
+    if len(trace) > a:
+        part = "" if len(trace) >= b else f" (to {len(trace) * cfg.sim.control_dt:.0f} s)"
+        title += f"normal test{part}, {summary['goals_normal']} goals"
+        xy = columns(trace[a:b], "x", "y")
+    else:                                   # the normal test was not reached: show the whole run
+        title += f"the run, 0-{len(trace) * cfg.sim.control_dt:.0f} s ({', '.join(summary['stages'])})"
+        xy = columns(trace, "x", "y")
+    plot_traces(run_dir / "trace.png", cfg.sim, [(title, xy)], cfg.task)
     write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
 
 

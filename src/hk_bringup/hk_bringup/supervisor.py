@@ -23,13 +23,14 @@ import yaml
 from hk_common.config import ConfigError
 from hk_common.discovery import configure_discovery
 from hk_common.paradigms import PARADIGMS
+from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
 from hk_common.topics import TASK, topic_table
 
 from .graph import load_graph, node_args
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
-from .readiness import SETTLE_S, GraphView, problems
+from .readiness import RECORDER, SETTLE_S, GraphView, problems
 from .recorder import TRACE_TOPICS, Recorder
 from .results import summarize, trace_columns, trace_row, write_run_dir
 
@@ -68,6 +69,7 @@ class Supervisor:
         # Lock-step: a run that advances no step for this long has lost a message (or a node hangs): stop it.
         self.stall_timeout = stall_timeout
         self.reached = {"normal": 0, "defect": 0, "other": 0}     # the referee's counts, as the task topic says
+        self.schedule = Schedule(cfg.task, cfg.sim.control_dt)
         self.started = self.ended = None
         self.rss_mb = {}
         self.recorded_through = None    # lock-step: the last step the bag holds on every per-step topic
@@ -83,7 +85,7 @@ class Supervisor:
             raise KeyboardInterrupt
 
     def run(self) -> dict:
-        lock = DomainLock(self.domain_id)
+        lock = DomainLock(self.domain_id, self.run_dir)
         os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
         configure_discovery()
         self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -149,7 +151,8 @@ class Supervisor:
     def write_graph_info(self, domain_id: int) -> None:
         """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
         info = {"domain_id": domain_id, "namespace": self.namespace, "supervisor_pid": os.getpid(),
-                "pids": self.processes.pids}
+                "nodes": [n.name for n in self.nodes] + [RECORDER],
+                "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids}
         (self.run_dir / "graph.json").write_text(json.dumps(info, indent=1))
 
     def graph_view(self, node, recorder, reports: dict, client) -> GraphView:
@@ -263,13 +266,14 @@ class Supervisor:
         return tuple(t for t in TRACE_TOPICS if t != "b" or self.paradigm.h2_output == "b")
 
     def report(self, t0: float) -> None:
-        reached = self.reached
         steps = max(self.newest, 0)
         sim_t = steps * self.cfg.sim.control_dt
         wall = time.perf_counter() - t0
-        self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated, "
-                      f"{sim_t / max(wall, 1e-9):5.1f}x real time, goals: normal {reached['normal']}, "
-                      f"defect {reached['defect']}")
+        goals = [f"{'normal' if w == 'normal' else 'defective'} test {self.reached[w]}"
+                 for w, seen in self.schedule.coverage(steps + 1).items() if seen != "not reached"]
+        self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated "
+                      f"({self.schedule.stage(steps)}), {sim_t / max(wall, 1e-9):5.1f}x real time"
+                      + (f", goals: {', '.join(goals)}" if goals else ""))
 
     def on_message(self, topic: str, data: list[float]) -> None:
         step = int(data[0])

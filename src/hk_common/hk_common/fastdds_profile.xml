@@ -3,7 +3,8 @@
      through FASTRTPS_DEFAULT_PROFILES_FILE unless the user has set a profile file of their own).
      A new participant announces itself 20 times at 50 ms intervals instead of 5 at 100 ms, and every second
      afterwards instead of every 3 s, so that observers started before or beside a run discover its endpoints
-     within a fraction of a second. -->
+     within a fraction of a second. Writers send their heartbeat every 100 ms instead of 3 s: a late joiner then
+     receives the transient-local graph information (which nodes exist: ros_discovery_info) at once. -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <participant profile_name="hk_quick_discovery" is_default_profile="true">
     <rtps>
@@ -18,4 +19,9 @@
       </builtin>
     </rtps>
   </participant>
+  <data_writer profile_name="hk_quick_heartbeat" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+    </times>
+  </data_writer>
 </profiles>

@@ -2,6 +2,7 @@
 publishers and subscriptions of the topic table as CDR bytes, refusals counted, and /diagnostics."""
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable, Sequence
 
@@ -71,6 +72,11 @@ def _value(parameter: Parameter):
     return tuple(v) if isinstance(v, (list, tuple)) or hasattr(v, "tolist") else v
 
 
+def _params_files(args) -> list[str]:
+    """The --params-file arguments among a node's ROS arguments."""
+    return [b for a, b in zip(args, args[1:]) if a == "--params-file"]
+
+
 class HkNode(Node):
     """A node over one core configuration: its parameters are declared from the config's fields (descriptions,
     ranges, read-only), a run-time change is validated by the core's own rules and refused with the reason, or
@@ -82,6 +88,8 @@ class HkNode(Node):
     def __init__(self, name: str, config_cls, params_cls: type = NodeParams, task: bool = False,
                  fixed: Sequence[str] = (), **kwargs):
         super().__init__(name, **kwargs)
+        self._params_files = _params_files(kwargs.get("cli_args") or sys.argv)
+        self._announced = False
         self._fixed = set(fixed)
         self.params = self._declare_section(params_cls)
         if not self.params.motors:
@@ -138,6 +146,8 @@ class HkNode(Node):
                 self.on_config(new["config"], grouped["config"])
             if "task" in new:
                 self.on_task(new["task"], grouped["task"])
+            if "params" in new:
+                self.on_params(new["params"], grouped["params"])
         except (ConfigError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
         for section, value in new.items():
@@ -150,12 +160,21 @@ class HkNode(Node):
     def on_task(self, new_task, changes: dict) -> None:
         """Apply a validated change of the goal task (reach radius, training goal period)."""
 
+    def on_params(self, new_params, changes: dict) -> None:
+        """Apply a validated change of a node-only parameter that is not read-only; raise ConfigError to refuse."""
+
     def _check_graph(self) -> None:
         """Every input topic must have one publisher (a second one is foreign: in lock-step its messages would
         compete with the graph's for the same steps). The node's diagnostics go out once a second, and at once
         when what they say changes: they also tell the supervisor which inputs this node reads and how many
         subscribers each of its outputs has matched, so that it starts the run only when no first message can be
-        lost."""
+        lost. (The first call, with the node made, logs what it is.)"""
+        if not self._announced:
+            self._announced = True
+            self.get_logger().info(
+                f"up: parameters from {', '.join(self._params_files) or 'the defaults'}; reads "
+                f"{', '.join(sub.topic_name for _, sub in self._inputs) or 'nothing'}; publishes "
+                f"{', '.join(p.pub.topic_name for p in self._outputs) or 'nothing'}")
         for topic, sub in self._inputs:
             extra = sub.get_publisher_count() - 1
             if extra > self.foreign.get(topic, 0):
@@ -178,6 +197,11 @@ class HkNode(Node):
                                   values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
         self._diagnostics.publish(DiagnosticArray(header=Header(stamp=self.get_clock().now().to_msg()),
                                                   status=[status]))
+
+    def close(self) -> None:
+        """At shutdown (hk_common.spin): what the run left in this node's log."""
+        self.get_logger().info(f"stopping: {self.rejected} input message(s) refused"
+                               + (f", foreign publishers on {', '.join(sorted(self.foreign))}" if self.foreign else ""))
 
     def reject(self, what: str) -> None:
         """Count a bad input and warn, at most once a second."""

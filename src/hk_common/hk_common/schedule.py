@@ -63,3 +63,31 @@ class Schedule:
             if a <= step < b:
                 return name
         return None
+
+    def stage(self, step: int) -> str:
+        """What the run is doing at ``step``, in words: H1 alone, learning, decay, frozen (before the tests),
+        normal test, between the tests (where the defect comes), defective test, after the tests."""
+        window = self.window(step)
+        if window:
+            return f"{window if window == 'normal' else 'defective'} test"
+        if self.phase(step) != "frozen":
+            return {"h1_only": "H1 alone", "learning": "learning", "decay": "decay"}[self.phase(step)]
+        if step < self.windows["normal"][0]:
+            return "frozen"
+        return "between the tests" if step < self.windows["defect"][0] else "after the tests"
+
+    def stages(self, steps: int) -> list[str]:
+        """The stages a run of ``steps`` control steps went through, in order."""
+        bounds = sorted({0, self.start, self.constant_end, self.decay_end, *(k for w in self.windows.values()
+                                                                             for k in w)})
+        out = []
+        for k in (b for b in bounds if b < steps):
+            if not out or out[-1] != self.stage(k):
+                out.append(self.stage(k))
+        return out
+
+    def coverage(self, steps: int) -> dict[str, str]:
+        """For each test window, how much of it a run of ``steps`` control steps covered: complete, partial, or
+        not reached."""
+        return {name: "complete" if steps >= b else "partial" if steps > a else "not reached"
+                for name, (a, b) in self.windows.items()}

@@ -1,17 +1,24 @@
 """Running nodes: one events executor, and a clean shutdown on Ctrl-C or SIGTERM."""
 from __future__ import annotations
 
+import signal
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 
 def spin_nodes(factories: Sequence[Callable[[], Node]], args=None) -> int:
     """Make the nodes, spin them on one events executor, and shut down cleanly on Ctrl-C or SIGTERM (each
     node's ``close()`` runs, e.g. to save what it learned). A node that cannot start raises SystemExit."""
-    rclpy.init(args=args)
+    # Ctrl-C and SIGTERM are noted and end the spin between callbacks, with the context still valid, so that
+    # close() can still log (rclpy's own handler would shut the context down at once, even inside a callback).
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
     nodes = []
     try:
         for make in factories:
@@ -20,8 +27,8 @@ def spin_nodes(factories: Sequence[Callable[[], Node]], args=None) -> int:
         for node in nodes:
             executor.add_node(node)
         # rclpy 7.1's EventsExecutor.spin() never serves services (parameters, ~/start); spin_once() does.
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.5)
+        while rclpy.ok() and not stop:
+            executor.spin_once(timeout_sec=0.25)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -44,6 +44,8 @@ class H1Node(HkNode):
     def close(self) -> None:
         if self.params.h1_state_out:
             save_state(self.params.h1_state_out, self.controller)
+            self.get_logger().info(f"saved the controller's state to {self.params.h1_state_out}")
+        super().close()
 
 
 NODE = H1Node  # what a composed graph (hk_bringup.container) instantiates

@@ -40,6 +40,7 @@ class H2Node(HkNode):
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
         self.pub_out = self.publisher(self.h2.kind.h2_output)
         self.pub_status = self.publisher("h2_status")
+        self.phase = None                   # the learning phase the log last named
         self.join = make_join(self.params.stepping, 3, self.act)
         # The task first: the simulator publishes it last of a step, so in real time it triggers the answer.
         for i, topic in enumerate(("task", "pose", "wheel_velocities")):
@@ -59,12 +60,18 @@ class H2Node(HkNode):
             return
         self.pub_out.send(step, decision.motors if decision.motors is not None else decision.b)
         status = self.h2.status()
+        if status["phase"] != self.phase:
+            self.phase = status["phase"]
+            self.get_logger().info(f"step {step}: phase {self.phase} (learning rate {status['learning_rate']:g}, "
+                                   f"exploration {status['exploration']:g})")
         status["phase"] = PHASES.index(status["phase"])
         self.pub_status.send(step, [status[name] for name in STATUS])
 
     def close(self) -> None:
         if self.params.q_table_out:
             save_tables(self.params.q_table_out, self.h2.tables)
+            self.get_logger().info(f"saved the Q-tables to {self.params.q_table_out}")
+        super().close()
 
 
 NODE = H2Node  # what a composed graph (hk_bringup.container) instantiates

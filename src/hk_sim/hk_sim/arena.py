@@ -1,8 +1,7 @@
 """The square arena: ground, walls, obstacle boxes and goal markers (visual only)."""
 from __future__ import annotations
 
-import pybullet as p
-
+from .bullet import p
 from .config import SimConfig
 
 GOAL_MARKER_RADIUS = 0.5

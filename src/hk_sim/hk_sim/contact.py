@@ -22,8 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import pybullet as p
-
+from .bullet import p
 from .robot import WHEEL_MASS, WHEEL_RADIUS
 
 WHEEL_INERTIA = 0.4 * WHEEL_MASS * WHEEL_RADIUS ** 2    # solid sphere, as Bullet computes it for the wheel links

@@ -44,6 +44,7 @@ class SimNode(HkNode):
         self.subscribe("motor_commands", self.on_command)
         self.create_service(Trigger, "~/start", self.on_start)
         self.obs = None
+        self.stage, self.defect = None, False          # what the log last said of the run
         self.latest = None          # real time: (step, command) of the newest command
         self.misses = 0
         self.timer = None
@@ -54,6 +55,14 @@ class SimNode(HkNode):
     def on_task(self, new_task, changes) -> None:
         self.referee.configure(new_task)
 
+    def on_params(self, new_params, changes) -> None:
+        if self.timer is not None:          # real time, running: step at the new rate from now on
+            self.timer.cancel()
+            self.destroy_timer(self.timer)
+            self.timer = self.create_timer(self.config.control_dt / new_params.realtime_factor, self.on_tick)
+            self.get_logger().info(f"realtime_factor {new_params.realtime_factor:g}: a control step every "
+                                   f"{self.config.control_dt / new_params.realtime_factor:.4g} s of wall-clock time")
+
     def on_start(self, request, response):
         if self.obs is not None:
             response.success, response.message = False, "already running"
@@ -62,6 +71,7 @@ class SimNode(HkNode):
         self.publish_observation()
         if self.params.stepping == "realtime":
             self.timer = self.create_timer(self.config.control_dt / self.params.realtime_factor, self.on_tick)
+        self.get_logger().info(f"started ({self.params.stepping}, seed {self.params.seed})")
         response.success, response.message = True, f"started, seed {self.params.seed}"
         return response
 
@@ -71,6 +81,12 @@ class SimNode(HkNode):
         self.pub_pose.send(o.step, o.pose_values())
         self.referee.follow(o.step, o.pose)
         self.pub_task.send(o.step, self.referee.values())
+        stage = self.referee.schedule.stage(o.step)
+        if stage != self.stage or o.defect != self.defect:
+            self.stage, self.defect = stage, o.defect
+            self.get_logger().info(f"t = {o.time:.1f} s (step {o.step}): {stage}"
+                                   + (", the defect in force" if o.defect else "")
+                                   + f"; goals reached so far: {self.referee.reached}")
         msg = Clock()
         msg.clock.sec, msg.clock.nanosec = int(o.time), int(round((o.time % 1.0) * 1e9)) % 1_000_000_000
         self.pub_clock.publish(msg)
@@ -114,7 +130,11 @@ class SimNode(HkNode):
     def close(self) -> None:
         if self.params.stepping == "realtime":
             self.get_logger().info(f"late commands held over: {self.misses}")
+        if self.obs is not None:
+            self.get_logger().info(f"at step {self.obs.step} (t = {self.obs.time:.1f} s); goals reached: "
+                                   f"{self.referee.reached}")
         self.sim.close()
+        super().close()
 
 
 NODE = SimNode  # what a composed graph (hk_bringup.container) instantiates

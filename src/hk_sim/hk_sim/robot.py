@@ -5,7 +5,7 @@ the frame naming differs, the geometry is the same (docs/physics.md).
 """
 from __future__ import annotations
 
-import pybullet as p
+from .bullet import p
 
 BODY_RADIUS = 0.25        # capsule radius = size / 4
 BODY_LENGTH = 0.4         # capsule cylinder length = size / 2.5

@@ -10,11 +10,11 @@ import math
 from pathlib import Path
 
 import numpy as np
-import pybullet as p
 from PIL import Image, ImageDraw
 
 from hk_common.task import TaskConfig
 
+from .bullet import p
 from .config import SimConfig
 from .robot import RIDE_HEIGHT
 from .world import Simulator

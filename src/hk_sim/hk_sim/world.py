@@ -10,9 +10,9 @@ import os
 from dataclasses import dataclass
 
 import numpy as np
-import pybullet as p
 
 from .arena import build_arena
+from .bullet import p
 from .config import SimConfig
 from .contact import SlipContacts, Surface
 from .noise import ColouredNoise

@@ -2,10 +2,10 @@
 import math
 
 import numpy as np
-import pybullet as p
 import pytest
 
 from hk_common.config import ConfigError, build
+from hk_sim.bullet import p
 from hk_sim.config import SimConfig
 from hk_sim.world import CommandError, Simulator
 

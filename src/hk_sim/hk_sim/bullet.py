@@ -1,0 +1,27 @@
+"""pybullet, imported without the build-time banner its C extension prints on import.
+
+The banner goes to standard error through C's stdio: while pybullet is imported, standard error points at
+/dev/null, and C's buffers are flushed before it is restored (a failing import still raises, after that).
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import sys
+
+
+def _import_quietly():
+    sys.stderr.flush()
+    saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        import pybullet
+        ctypes.CDLL(None).fflush(None)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+    return pybullet
+
+
+p = _import_quietly()
