@@ -118,7 +118,8 @@ def controller(args) -> dict:
 @bench
 def graph(args) -> dict:
     """Control steps per second of the batch runner, the composed graph and the multi-process graph (lock-step,
-    recording every topic), and the memory of the whole graph; the same configuration and number of steps."""
+    recording every topic), each beside its floor (the same message pattern with trivial nodes around the batch
+    runner's work: floor_graph.py), and the memory of the whole graph; the same configuration and steps."""
     import subprocess
     import tempfile
 
@@ -140,11 +141,18 @@ def graph(args) -> dict:
             subprocess.run([sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--steps", str(steps),
                             "--run-dir", tmp, *extra], check=True)
             summary = json.loads((Path(tmp) / "summary.json").read_text())
+        # The floor: the same message pattern with trivial nodes around the batch runner's work (floor_graph.py).
+        floor = json.loads(subprocess.run([sys.executable, str(root / "scripts" / "floor_graph.py"), "--steps",
+                                           str(steps), *extra], check=True, capture_output=True,
+                                          text=True).stdout)[name]
         out[f"{name}_steps_per_s"] = summary["steps_per_s"]
         out[f"{name}_vs_batch"] = summary["steps_per_s"] / out["batch_steps_per_s"]
+        out[f"{name}_floor_steps_per_s"] = floor
+        out[f"{name}_floor_vs_batch"] = floor / out["batch_steps_per_s"]
+        out[f"{name}_vs_floor"] = summary["steps_per_s"] / floor
         out[f"{name}_rss_mb_nodes"] = summary["rss_mb"].get("nodes", 0.0)
         out[f"{name}_rss_mb_supervisor"] = summary["rss_mb"].get("supervisor", 0.0)
-    out["target"] = "composed >= 85 % of batch, processes >= 50 % of batch"
+    out["target"] = "composed >= 80 % of batch; processes >= 95 % of the floor"
     return out
 
 

@@ -212,3 +212,24 @@ def test_a_node_only_parameter_of_the_file_reaches_the_run_and_the_node(tmp_path
         "state_period"] == 5
     arrays, _ = read_arrays(tmp_path / "run" / "bag", {"h1_state": TOPICS["h1_state"]})
     assert [int(d[0]) for _, d in arrays["h1_state"]] == list(range(0, 40, 5))
+
+
+@pytest.mark.parametrize("mode", ["composed", "processes"])
+def test_the_benchmarks_floor_graph_carries_the_graphs_messages(tmp_path, mode):
+    """scripts/floor_graph.py, the floor bench.py sets beside the graph: the same topics, one message of each per
+    step (h1_state every 10th), recorded as the graph records them."""
+    import subprocess
+    import sys
+    steps = 100
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "floor_graph.py"), "--steps", str(steps), "--out",
+                          str(tmp_path), *(["--composed"] if mode == "composed" else [])],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)[mode] > 0
+    counts = {}
+    for topic, _, _ in read_bag(tmp_path / "bag"):
+        counts[topic] = counts.get(topic, 0) + 1
+    assert set(counts) == {f"/hk/{t}" for t in TOPICS} | {"/clock"}
+    for topic, n in counts.items():
+        want = steps // 10 if topic == "/hk/h1_state" else steps
+        assert want - 1 <= n <= want, (topic, n)          # (the last step's may come after the stop)

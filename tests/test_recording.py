@@ -1,6 +1,7 @@
 """The recording of a lock-step run is lossless and exports to CSV that matches the trajectory."""
 import csv
 import json
+import struct
 import subprocess
 import sys
 
@@ -8,6 +9,7 @@ import numpy as np
 import pytest
 
 from graph_helpers import ROOT, TOPICS, start_graph
+from hk_bringup.bag import read_bag
 from hk_bringup.results import columns, read_trace
 
 pytestmark = pytest.mark.timeout(240)
@@ -41,6 +43,12 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     assert last["reached_other"] == summary["goals_outside_tests"]
     assert last["reached_normal"] == last["reached_defect"] == 0 and summary["goals_normal"] is None
     assert "malformed: 0" in out.stdout
+    # /clock too: one message per step, each step's time once (reliable and keep-all like the other topics).
+    clocks = sorted(struct.unpack("<iI", raw[4:12]) for topic, _, raw in read_bag(tmp_path / "bag")
+                    if topic == "/clock")
+    times = [sec + nsec * 1e-9 for sec, nsec in clocks]
+    assert steps <= len(times) <= steps + 1 and len(set(times)) == len(times)
+    assert np.allclose(times[:steps], np.arange(steps) * 0.1, rtol=0, atol=1e-9)
 
 
 def test_a_missing_bag_is_an_error(tmp_path):

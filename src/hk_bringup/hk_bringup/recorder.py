@@ -50,7 +50,7 @@ class Recorder:
             self.subs.append(self.node.create_subscription(Float64MultiArray, full, callback, LOCKSTEP_QOS,
                                                            raw=True))
         self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
-                                                       10, raw=True))
+                                                       LOCKSTEP_QOS, raw=True))
 
     def matched_publishers(self, topic: str) -> int:
         """How many publishers of ``topic`` (relative name) this recorder's subscription has matched."""

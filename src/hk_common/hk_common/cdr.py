@@ -34,6 +34,12 @@ def encode(label: str, data) -> bytes:
     return prefix + b"\x00" * pad + struct.pack(f"<{n}d", *data)
 
 
+def encode_clock(seconds: float) -> bytes:
+    """A rosgraph_msgs/Clock at ``seconds`` (whole nanoseconds)."""
+    ns = round(seconds * 1e9)
+    return _HEADER + struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000)
+
+
 def decode(raw: bytes) -> tuple[float, ...]:
     """The data of any Float64MultiArray (any layout); CdrError if the bytes are malformed."""
     try:

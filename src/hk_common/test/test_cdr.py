@@ -25,6 +25,15 @@ def test_encoded_messages_are_what_rclpy_reads(topic):
     assert cdr.decode(raw) == tuple(data)
 
 
+@pytest.mark.parametrize("seconds", [0.0, 0.1, 59.9, 1960.0, 1234.5678])
+def test_encoded_clocks_are_what_rclpy_writes(seconds):
+    from rosgraph_msgs.msg import Clock
+    ref = Clock()
+    ns = round(seconds * 1e9)
+    ref.clock.sec, ref.clock.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+    assert cdr.encode_clock(seconds) == serialize_message(ref)
+
+
 def test_foreign_layouts_and_garbage():
     m = Float64MultiArray(data=[1.0, 2.0])
     m.layout.dim = [MultiArrayDimension(label="a", size=1, stride=1), MultiArrayDimension(label="bcdef", size=2)]

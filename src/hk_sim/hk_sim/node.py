@@ -11,8 +11,9 @@ from __future__ import annotations
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
+from hk_common.cdr import encode_clock
 from hk_common.config import ConfigError, specs
-from hk_common.node import HkNode
+from hk_common.node import LOCKSTEP_QOS, HkNode
 from hk_common.seeding import derive_seed
 from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
@@ -40,7 +41,9 @@ class SimNode(HkNode):
         self.pub_wheels = self.publisher("wheel_velocities")
         self.pub_pose = self.publisher("pose")
         self.pub_task = self.publisher("task")
-        self.pub_clock = self.create_publisher(Clock, "/clock", 10)
+        # Simulated time, as CDR bytes (no message object a step); reliable and keep-all like every topic of the
+        # graph, so that the recording holds every step's clock.
+        self.pub_clock = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
         self.subscribe("motor_commands", self.on_command)
         self.create_service(Trigger, "~/start", self.on_start)
         self.obs = None
@@ -87,9 +90,7 @@ class SimNode(HkNode):
             self.get_logger().info(f"t = {o.time:.1f} s (step {o.step}): {stage}"
                                    + (", the defect in force" if o.defect else "")
                                    + f"; goals reached so far: {self.referee.reached}")
-        msg = Clock()
-        msg.clock.sec, msg.clock.nanosec = int(o.time), int(round((o.time % 1.0) * 1e9)) % 1_000_000_000
-        self.pub_clock.publish(msg)
+        self.pub_clock.publish(encode_clock(o.time))
 
     def finished(self) -> bool:
         return 0 < self.params.max_steps <= self.obs.step

@@ -1,0 +1,216 @@
+#!/usr/bin/env python3
+"""The floor under the graph's speed: the lock-step graph's message pattern with trivial nodes.
+
+The same topics, QoS, payload sizes, subscribers and an MCAP recorder of every topic as the project's graph, with
+nothing in the nodes but pairing inputs by step and publishing CDR bytes; the simulator's node does the batch
+runner's whole work of a step (physics, H1, pre/post-processing, H2). So a run of this graph is what messaging
+through rclpy costs on top of the batch runner, and bench.py sets the project's graph beside it.
+
+    python scripts/floor_graph.py --steps N --out DIR [--composed]      (DIR/floor.json: steps per second)
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+# node -> (inputs as (topic, step offset), outputs as (topic, every n-th step)); the project graph's data flow.
+NODES = {
+    "hk_sim": ([("motor_commands", 0)], [("wheel_velocities", 1), ("pose", 1), ("task", 1)]),
+    "hk_pre": ([("wheel_velocities", 0), ("b", -1)], [("sensors_c", 1)]),
+    "hk_h1": ([("sensors_c", 0)], [("motors_c", 1), ("h1_state", 10)]),
+    "hk_post": ([("motors_c", 0), ("b", 0)], [("motor_commands", 1)]),
+    "hk_h2": ([("task", 0), ("pose", 0), ("wheel_velocities", 0)], [("b", 1), ("h2_status", 1)]),
+}
+RECORDER = "hk_recorder"
+
+
+def subscribers(topic: str) -> int:
+    """The readers of ``topic`` in the graph, the recorder included."""
+    return 1 + sum(any(t == topic for t, _ in inputs) for inputs, _ in NODES.values())
+
+
+def make_node(name: str, run_dir: Path, steps: int):
+    """One trivial node (or the recorder) of the floor graph."""
+    from rclpy.node import Node
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import Float64MultiArray
+
+    from hk_common import cdr
+    from hk_common.node import LOCKSTEP_QOS
+    from hk_common.topics import topic_table
+    from hk_sim.robot import WHEEL_NAMES
+    layouts = topic_table(WHEEL_NAMES)
+
+    class Recorder(Node):
+        def __init__(self):
+            super().__init__(RECORDER, namespace="/hk")
+            from hk_bringup.bag import BagWriter
+            types = {f"/hk/{t}": "std_msgs/msg/Float64MultiArray" for t in layouts}
+            types["/clock"] = "rosgraph_msgs/msg/Clock"
+            self.bag = BagWriter(run_dir / "bag", types)
+            for full in types:
+                kind = Clock if full == "/clock" else Float64MultiArray
+                self.create_subscription(kind, full, lambda raw, full=full: self.bag.write(full, raw), LOCKSTEP_QOS,
+                                         raw=True)
+            self.ready = lambda: True
+
+        def close(self):
+            self.bag.close()
+
+    class Trivial(Node):
+        def __init__(self):
+            super().__init__(name, namespace="/hk")
+            inputs, outputs = NODES[name]
+            self.offsets = [offset for _, offset in inputs]
+            self.pending = [dict() for _ in inputs]
+            self.next = 0
+            self.pubs = [(self.create_publisher(Float64MultiArray, t, LOCKSTEP_QOS), t, every) for t, every in outputs]
+            self.subs = [self.create_subscription(Float64MultiArray, t, lambda raw, i=i: self.take(i, raw),
+                                                  LOCKSTEP_QOS, raw=True) for i, (t, _) in enumerate(inputs)]
+            if name == "hk_sim":
+                from hk_bringup.batch import Run
+                from hk_bringup.params import load_experiment
+                self.run = Run(load_experiment(ROOT / "config" / "paper.yaml"))
+                self.clock = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
+                self.started = self.ended = None
+
+        def ready(self) -> bool:
+            return all(p.get_subscription_count() >= subscribers(t) for p, t, _ in self.pubs) and \
+                all(s.get_publisher_count() >= 1 for s in self.subs)
+
+        def send(self, step: int) -> None:
+            for pub, topic, every in self.pubs:
+                if step % every == 0:                 # the step in entry 0 of a message of the topic's size
+                    layout = layouts[topic]
+                    pub.publish(cdr.encode(",".join(layout), [float(step)] + [0.5] * (len(layout) - 1)))
+            if name == "hk_sim":
+                self.clock.publish(cdr.encode_clock(step * 0.1))
+
+        def start(self) -> None:
+            self.started = time.perf_counter()
+            self.send(0)
+
+        def take(self, i: int, raw: bytes) -> None:
+            step = int(cdr.decode(raw)[0])
+            self.pending[i][step - self.offsets[i]] = True
+            while all(self.next + off < 0 or self.next in p for p, off in zip(self.pending, self.offsets)):
+                for p in self.pending:
+                    p.pop(self.next, None)
+                k, self.next = self.next, self.next + 1
+                if name != "hk_sim":
+                    self.send(k)
+                    continue
+                self.run.step()                       # the batch runner's work of one step
+                if k + 1 >= steps:
+                    self.ended = time.perf_counter()
+                    (run_dir / "floor.json").write_text(json.dumps(
+                        {"steps": steps, "steps_per_s": steps / (self.ended - self.started)}))
+                    return
+                self.send(k + 1)
+
+        def close(self):
+            if name == "hk_sim":
+                self.run.close()
+
+    return Recorder() if name == RECORDER else Trivial()
+
+
+def spin(names: list[str], run_dir: Path, steps: int) -> None:
+    """Make the named nodes in this process and spin them until the run ends (or SIGINT / SIGTERM)."""
+    import rclpy
+
+    from hk_common.spin import make_executor
+    rclpy.init()
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    nodes = [make_node(n, run_dir, steps) for n in names]
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+    sim = next((n for n in nodes if n.get_name() == "hk_sim"), None)
+    waiting = {n: run_dir / f"{n.get_name()}.ready" for n in nodes}
+    try:
+        # Until the start: each node marks a file once its endpoints have matched; the simulator starts when every
+        # node has. Then nothing but spinning until the run ends (the simulator's flag here, a signal elsewhere).
+        while not stop and (sim is None or sim.started is None):
+            executor.spin_once(timeout_sec=0.05)
+            for node, mark in list(waiting.items()):
+                if node.ready():
+                    mark.touch()
+                    del waiting[node]
+            if sim is not None and all((run_dir / f"{n}.ready").exists() for n in [*NODES, RECORDER]):
+                time.sleep(0.5)                       # every reader has matched its writers too
+                sim.start()
+        while not stop and (sim is None or sim.ended is None):
+            executor.spin_once(timeout_sec=0.25)
+        end = time.monotonic() + 0.3                 # the recorder takes the last step's messages
+        while not stop and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        for node in nodes:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def run_floor(steps: int, composed: bool, out: Path) -> float:
+    """Control steps per second of the floor graph, composed or one process per node, in a ROS domain of its own
+    (held as the project's graphs hold theirs), discovery on localhost as theirs."""
+    from hk_bringup.processes import DomainLock
+    from hk_common.discovery import configure_discovery
+    lock = DomainLock(None, out)
+    os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
+    configure_discovery()
+    names = [*NODES, RECORDER]
+    groups = [names] if composed else [[n] for n in names]
+    procs = [subprocess.Popen([sys.executable, __file__, "--node", ",".join(g), "--steps", str(steps), "--out",
+                               str(out)]) for g in groups]
+    try:
+        deadline = time.monotonic() + 60 + steps / 50
+        while not (out / "floor.json").exists():
+            if time.monotonic() > deadline or any(p.poll() not in (None, 0) for p in procs):
+                raise RuntimeError("the floor graph did not finish")
+            time.sleep(0.05)
+        time.sleep(0.3)                               # the recorder takes the last step's messages
+        return json.loads((out / "floor.json").read_text())["steps_per_s"]
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for p in procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+        lock.release()
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--composed", action="store_true", help="all nodes in one process on one executor")
+    ap.add_argument("--out", type=Path, help="where to write floor.json and the bag (default: a temporary folder)")
+    ap.add_argument("--node", help=argparse.SUPPRESS)          # (internal: the nodes of one process)
+    args = ap.parse_args(argv)
+    if args.node:
+        spin(args.node.split(","), args.out, args.steps)
+        return 0
+    with tempfile.TemporaryDirectory() as tmp:
+        out = args.out or Path(tmp)
+        out.mkdir(parents=True, exist_ok=True)
+        rate = run_floor(args.steps, args.composed, out)
+    print(json.dumps({"composed" if args.composed else "processes": rate}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
