@@ -44,3 +44,18 @@ def test_the_task_is_checked():
         build(TaskConfig, {"constant_end": 700.0})
     with pytest.raises(ConfigError, match="goal 1 at"):
         build(TaskConfig, {"goals": [0.0, 0.0, 20.0, 0.0]}).check_inside(16.0)
+
+
+def test_the_stages_of_a_run_and_what_it_covered():
+    s = Schedule(TaskConfig(), 0.1)
+    assert [s.stage(k) for k in (0, 599, 600, 3600, 6599, 6600, 12599, 12600, 13600, 19599, 19600)] == [
+        "H1 alone", "H1 alone", "learning", "decay", "decay", "normal test", "normal test", "between the tests",
+        "defective test", "defective test", "after the tests"]
+    assert s.stages(700) == ["H1 alone", "learning"]
+    assert s.stages(19600) == ["H1 alone", "learning", "decay", "normal test", "between the tests", "defective test"]
+    assert s.coverage(700) == {"normal": "not reached", "defect": "not reached"}
+    assert s.coverage(9000) == {"normal": "partial", "defect": "not reached"}
+    assert s.coverage(19600) == {"normal": "complete", "defect": "complete"}
+    # A schedule with a frozen spell before the normal test names it.
+    frozen = Schedule(build(TaskConfig, {"test_normal_start": 700.0}), 0.1)
+    assert frozen.stages(7100) == ["H1 alone", "learning", "decay", "frozen", "normal test"]
