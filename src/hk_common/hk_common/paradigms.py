@@ -16,6 +16,11 @@ class Paradigm:
     h2_output: str          # the topic H2 publishes every step: b, or the wheel commands themselves
     policy: str             # how H2 picks its output on its ticks: one of POLICIES (none: b stays 1)
 
+    def __post_init__(self):
+        if self.policy not in POLICIES or self.h2_output not in ("b", "motor_commands"):
+            raise ValueError(f"a paradigm's policy is one of {POLICIES} and its output b or motor_commands, got "
+                             f"{self.policy!r}, {self.h2_output!r}")
+
 
 PARADIGMS = {
     "p": Paradigm("Q-learning over b (the paper's framework)", True, "b", "q_learning"),
