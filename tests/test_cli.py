@@ -69,6 +69,8 @@ def test_param_verbs(graph):
     code, out = cli(graph, "param", "set", "/hk/hk_h1", "eps", "1")
     assert code == 1 and "write 1.0 for a floating-point parameter" in out
     assert cli(graph, "param", "set", "/hk/hk_h1", "eps", "0.07") == (0, "Set parameter successful\n")
+    # rclpy's own parameters are rclpy's to check: the node's validation leaves them alone.
+    assert cli(graph, "param", "set", "/hk/hk_h1", "use_sim_time", "false") == (0, "Set parameter successful\n")
     assert cli(graph, "param", "get", "/hk/hk_h1", "eps") == (0, "Double value is: 0.07\n")
 
 

@@ -138,7 +138,8 @@ class HkNode(Node):
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
         grouped: dict[str, dict] = {}
         for p in params:
-            grouped.setdefault(self._owner[p.name], {})[p.name] = _value(p)
+            if p.name in self._owner:                 # (rclpy's own, such as use_sim_time, are rclpy's to check)
+                grouped.setdefault(self._owner[p.name], {})[p.name] = _value(p)
         try:
             new = {section: updated(getattr(self, section), changes, self.get_name())
                    for section, changes in grouped.items()}
