@@ -60,7 +60,9 @@ def make_node(name: str, run_dir: Path, steps: int):
                 kind = Clock if full == "/clock" else Float64MultiArray
                 self.create_subscription(kind, full, lambda raw, full=full: self.bag.write(full, raw), LOCKSTEP_QOS,
                                          raw=True)
-            self.ready = lambda: True
+
+        def ready(self) -> bool:
+            return True                                # its subscriptions match as the writers appear
 
         def close(self):
             self.bag.close()

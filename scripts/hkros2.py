@@ -210,12 +210,11 @@ class Cli:
     def param_set(self, node: str, name: str, text: str):
         from rcl_interfaces.msg import Parameter
         from rcl_interfaces.srv import SetParameters
-        value = to_parameter_value(yaml.safe_load(text))
-        result = self.call(SetParameters, f"{node}/set_parameters",
-                           SetParameters.Request(parameters=[Parameter(name=name, value=value)]))
+        typed = yaml.safe_load(text)
+        result = self.call(SetParameters, f"{node}/set_parameters", SetParameters.Request(
+            parameters=[Parameter(name=name, value=to_parameter_value(typed))]))
         r = result.results[0]
         reason = r.reason
-        typed = yaml.safe_load(text)
         if not r.successful and isinstance(typed, int) and not isinstance(typed, bool) and "DOUBLE" in reason:
             reason += f" (ROS parameters are typed: write {typed}.0 for a floating-point parameter)"
         print("Set parameter successful" if r.successful else f"Setting parameter failed: {reason}")
