@@ -115,11 +115,19 @@ def controller(args) -> dict:
     return out
 
 
+def spread(values: list[float]) -> str:
+    """median [min, max] of a figure's rounds."""
+    return f"{statistics.median(values):,.3f} [{min(values):,.3f}, {max(values):,.3f}]"
+
+
 @bench
 def graph(args) -> dict:
     """Control steps per second of the batch runner, the composed graph and the multi-process graph (lock-step,
     recording every topic), each beside its floor (the same message pattern with trivial nodes around the batch
-    runner's work: floor_graph.py), and the memory of the whole graph; the same configuration and steps."""
+    runner's work: floor_graph.py; composed, the floor hands messages over in-process as the container does), the
+    composed floor without its recorder, the batch runner's work of a step inside the composed floor, and the
+    memory of the whole graph. ``--graph-rounds`` rounds, each measuring everything once in turn; ratios are taken
+    within a round; median [min, max] over the rounds."""
     import subprocess
     import tempfile
 
@@ -128,31 +136,46 @@ def graph(args) -> dict:
     root = Path(__file__).resolve().parents[1]
     cfg = load_experiment(root / "config" / "paper.yaml")
     steps = args.graph_steps
-    out = {"steps": steps}
+    rounds: dict[str, list[float]] = {}
+
+    def note(key: str, value: float) -> None:
+        rounds.setdefault(key, []).append(value)
 
     def batch():
         run = Run(cfg)
         for _ in range(steps):
             run.step()
         run.close()
-    out["batch_steps_per_s"] = steps / timed(batch, 1)
-    for name, extra in (("composed", ["--composed"]), ("processes", [])):
-        with tempfile.TemporaryDirectory() as tmp:
-            subprocess.run([sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--steps", str(steps),
-                            "--run-dir", tmp, *extra], check=True)
-            summary = json.loads((Path(tmp) / "summary.json").read_text())
-        # The floor: the same message pattern with trivial nodes around the batch runner's work (floor_graph.py).
-        floor = json.loads(subprocess.run([sys.executable, str(root / "scripts" / "floor_graph.py"), "--steps",
-                                           str(steps), *extra], check=True, capture_output=True,
-                                          text=True).stdout)[name]
-        out[f"{name}_steps_per_s"] = summary["steps_per_s"]
-        out[f"{name}_vs_batch"] = summary["steps_per_s"] / out["batch_steps_per_s"]
-        out[f"{name}_floor_steps_per_s"] = floor
-        out[f"{name}_floor_vs_batch"] = floor / out["batch_steps_per_s"]
-        out[f"{name}_vs_floor"] = summary["steps_per_s"] / floor
-        out[f"{name}_rss_mb_nodes"] = summary["rss_mb"].get("nodes", 0.0)
-        out[f"{name}_rss_mb_supervisor"] = summary["rss_mb"].get("supervisor", 0.0)
-    out["target"] = "composed >= 80 % of batch; processes >= 95 % of the floor"
+
+    def floor(*extra: str) -> dict:
+        return json.loads(subprocess.run([sys.executable, str(root / "scripts" / "floor_graph.py"), "--steps",
+                                          str(steps), *extra], check=True, capture_output=True, text=True).stdout)
+    for _ in range(args.graph_rounds):
+        batch_rate = steps / timed(batch, 1)
+        note("batch_steps_per_s", batch_rate)
+        note("batch_us_per_step", 1e6 / batch_rate)
+        for name, extra in (("composed", ["--composed"]), ("processes", [])):
+            with tempfile.TemporaryDirectory() as tmp:
+                subprocess.run([sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--steps",
+                                str(steps), "--run-dir", tmp, *extra], check=True)
+                summary = json.loads((Path(tmp) / "summary.json").read_text())
+            base = floor(*extra)
+            note(f"{name}_steps_per_s", summary["steps_per_s"])
+            note(f"{name}_vs_batch", summary["steps_per_s"] / batch_rate)
+            note(f"{name}_floor_steps_per_s", base["steps_per_s"])
+            note(f"{name}_floor_vs_batch", base["steps_per_s"] / batch_rate)
+            note(f"{name}_vs_floor", summary["steps_per_s"] / base["steps_per_s"])
+            note(f"{name}_rss_mb_nodes", summary["rss_mb"].get("nodes", 0.0))
+            note(f"{name}_rss_mb_supervisor", summary["rss_mb"].get("supervisor", 0.0))
+            if name == "composed":
+                # What the composed floor's gap to the batch runner is made of: the recorder, and the batch
+                # runner's own work running slower between the messages than in a process of its own.
+                bare = floor("--composed", "--no-recorder")
+                note("composed_floor_no_recorder_vs_batch", bare["steps_per_s"] / batch_rate)
+                note("composed_floor_work_us_per_step", base["work_us_per_step"])
+    out = {"steps": steps, "rounds": args.graph_rounds}
+    out.update({key: spread(values) for key, values in rounds.items()})
+    out["target"] = "composed >= 0.80 of batch; processes >= 0.95 of the floor"
     return out
 
 
@@ -210,6 +233,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=5, help="repeats per figure, the median is kept (default 5)")
     ap.add_argument("--json", type=Path, default=Path("runs/bench.json"), help="where to write the figures")
     ap.add_argument("--graph-steps", type=int, default=3000, help="control steps of the graph benchmark")
+    ap.add_argument("--graph-rounds", type=int, default=3, help="rounds of the graph benchmark (default 3)")
     ap.add_argument("--only", nargs="*", choices=sorted(BENCHES), help="run only these benchmarks")
     args = ap.parse_args(argv)
     results = RESULTS
@@ -222,7 +246,7 @@ def main(argv=None) -> int:
         print(f"\n[{name}] {fn.__doc__.strip()}")
         for key, value in results[name].items():
             shown = f"{value:,.3f}" if isinstance(value, float) else str(value)
-            print(f"  {key:<28} {shown}")
+            print(f"  {key:<36} {shown}")
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(results, indent=2))
     print(f"\nwrote {args.json}")

@@ -4,9 +4,13 @@
 The same topics, QoS, payload sizes, subscribers and an MCAP recorder of every topic as the project's graph, with
 nothing in the nodes but pairing inputs by step and publishing CDR bytes; the simulator's node does the batch
 runner's whole work of a step (physics, H1, pre/post-processing, H2). So a run of this graph is what messaging
-through rclpy costs on top of the batch runner, and bench.py sets the project's graph beside it.
+through rclpy costs on top of the batch runner, and bench.py sets the project's graph beside it. Composed, the
+nodes hand their messages over in-process as the project's container does (hk_common.intra).
 
-    python scripts/floor_graph.py --steps N --out DIR [--composed]      (DIR/floor.json: steps per second)
+    python scripts/floor_graph.py --steps N --out DIR [--composed] [--no-recorder]
+
+DIR/floor.json: steps per second, and the time a step of the batch runner's work took inside the graph (to set
+beside the same work in a process of its own). --no-recorder leaves the recorder out: what it costs.
 """
 from __future__ import annotations
 
@@ -32,18 +36,19 @@ NODES = {
 RECORDER = "hk_recorder"
 
 
-def subscribers(topic: str) -> int:
-    """The readers of ``topic`` in the graph, the recorder included."""
-    return 1 + sum(any(t == topic for t, _ in inputs) for inputs, _ in NODES.values())
+def subscribers(topic: str, recorder: bool) -> int:
+    """The readers of ``topic`` in the graph, with the recorder or without."""
+    return int(recorder) + sum(any(t == topic for t, _ in inputs) for inputs, _ in NODES.values())
 
 
-def make_node(name: str, run_dir: Path, steps: int):
+def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
     """One trivial node (or the recorder) of the floor graph."""
     from rclpy.node import Node
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import Float64MultiArray
 
     from hk_common import cdr
+    from hk_common.intra import raw_publish, raw_subscription
     from hk_common.node import LOCKSTEP_QOS
     from hk_common.topics import topic_table
     from hk_sim.robot import WHEEL_NAMES
@@ -58,8 +63,7 @@ def make_node(name: str, run_dir: Path, steps: int):
             self.bag = BagWriter(run_dir / "bag", types)
             for full in types:
                 kind = Clock if full == "/clock" else Float64MultiArray
-                self.create_subscription(kind, full, lambda raw, full=full: self.bag.write(full, raw), LOCKSTEP_QOS,
-                                         raw=True)
+                raw_subscription(self, kind, full, lambda raw, full=full: self.bag.write(full, raw), LOCKSTEP_QOS)
 
         def ready(self) -> bool:
             return True                                # its subscriptions match as the writers appear
@@ -75,26 +79,28 @@ def make_node(name: str, run_dir: Path, steps: int):
             self.pending = [dict() for _ in inputs]
             self.next = 0
             self.pubs = [(self.create_publisher(Float64MultiArray, t, LOCKSTEP_QOS), t, every) for t, every in outputs]
-            self.subs = [self.create_subscription(Float64MultiArray, t, lambda raw, i=i: self.take(i, raw),
-                                                  LOCKSTEP_QOS, raw=True) for i, (t, _) in enumerate(inputs)]
+            self.sends = [raw_publish(pub) for pub, _, _ in self.pubs]
+            self.subs = [raw_subscription(self, Float64MultiArray, t, lambda raw, i=i: self.take(i, raw), LOCKSTEP_QOS)
+                         for i, (t, _) in enumerate(inputs)]
             if name == "hk_sim":
                 from hk_bringup.batch import Run
                 from hk_bringup.params import load_experiment
                 self.run = Run(load_experiment(ROOT / "config" / "paper.yaml"))
-                self.clock = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
+                self.clock = raw_publish(self.create_publisher(Clock, "/clock", LOCKSTEP_QOS))
                 self.started = self.ended = None
+                self.work_s = 0.0
 
         def ready(self) -> bool:
-            return all(p.get_subscription_count() >= subscribers(t) for p, t, _ in self.pubs) and \
+            return all(p.get_subscription_count() >= subscribers(t, recorder) for p, t, _ in self.pubs) and \
                 all(s.get_publisher_count() >= 1 for s in self.subs)
 
         def send(self, step: int) -> None:
-            for pub, topic, every in self.pubs:
+            for (_, topic, every), publish in zip(self.pubs, self.sends):
                 if step % every == 0:                 # the step in entry 0 of a message of the topic's size
                     layout = layouts[topic]
-                    pub.publish(cdr.encode(",".join(layout), [float(step)] + [0.5] * (len(layout) - 1)))
+                    publish(cdr.encode(",".join(layout), [float(step)] + [0.5] * (len(layout) - 1)))
             if name == "hk_sim":
-                self.clock.publish(cdr.encode_clock(step * 0.1))
+                self.clock(cdr.encode_clock(step * 0.1))
 
         def start(self) -> None:
             self.started = time.perf_counter()
@@ -110,11 +116,14 @@ def make_node(name: str, run_dir: Path, steps: int):
                 if name != "hk_sim":
                     self.send(k)
                     continue
+                t = time.perf_counter()
                 self.run.step()                       # the batch runner's work of one step
+                self.work_s += time.perf_counter() - t
                 if k + 1 >= steps:
                     self.ended = time.perf_counter()
                     (run_dir / "floor.json").write_text(json.dumps(
-                        {"steps": steps, "steps_per_s": steps / (self.ended - self.started)}))
+                        {"steps": steps, "steps_per_s": steps / (self.ended - self.started),
+                         "work_us_per_step": self.work_s / steps * 1e6}))
                     return
                 self.send(k + 1)
 
@@ -125,16 +134,18 @@ def make_node(name: str, run_dir: Path, steps: int):
     return Recorder() if name == RECORDER else Trivial()
 
 
-def spin(names: list[str], run_dir: Path, steps: int) -> None:
+def spin(names: list[str], run_dir: Path, steps: int, recorder: bool) -> None:
     """Make the named nodes in this process and spin them until the run ends (or SIGINT / SIGTERM)."""
     import rclpy
 
-    from hk_common.spin import make_executor
+    from hk_common import intra
+    from hk_common.spin import DRAIN_BUDGET, make_executor
     rclpy.init()
+    bus = intra.install() if len(names) > 1 else None
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda signum, frame: stop.append(signum))
-    nodes = [make_node(n, run_dir, steps) for n in names]
+    nodes = [make_node(n, run_dir, steps, recorder) for n in names]
     executor = make_executor()
     for node in nodes:
         executor.add_node(node)
@@ -149,11 +160,14 @@ def spin(names: list[str], run_dir: Path, steps: int) -> None:
                 if node.ready():
                     mark.touch()
                     del waiting[node]
-            if sim is not None and all((run_dir / f"{n}.ready").exists() for n in [*NODES, RECORDER]):
+            if sim is not None and all((run_dir / f"{n}.ready").exists()
+                                       for n in [*NODES, *([RECORDER] if recorder else [])]):
                 time.sleep(0.5)                       # every reader has matched its writers too
                 sim.start()
+        waiting_messages = False
         while not stop and (sim is None or sim.ended is None):
-            executor.spin_once(timeout_sec=0.25)
+            executor.spin_once(timeout_sec=0.0 if waiting_messages else 0.25)
+            waiting_messages = bus is not None and bus.drain(DRAIN_BUDGET)
         end = time.monotonic() + 0.3                 # the recorder takes the last step's messages
         while not stop and time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
@@ -164,18 +178,18 @@ def spin(names: list[str], run_dir: Path, steps: int) -> None:
         rclpy.try_shutdown()
 
 
-def run_floor(steps: int, composed: bool, out: Path) -> float:
-    """Control steps per second of the floor graph, composed or one process per node, in a ROS domain of its own
-    (held as the project's graphs hold theirs), discovery on localhost as theirs."""
+def run_floor(steps: int, composed: bool, out: Path, recorder: bool = True) -> dict:
+    """floor.json of a run of the floor graph, composed or one process per node, in a ROS domain of its own (held
+    as the project's graphs hold theirs), discovery on localhost as theirs."""
     from hk_bringup.processes import DomainLock
     from hk_common.discovery import configure_discovery
     lock = DomainLock(None, out)
     os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
     configure_discovery()
-    names = [*NODES, RECORDER]
+    names = [*NODES, *([RECORDER] if recorder else [])]
     groups = [names] if composed else [[n] for n in names]
     procs = [subprocess.Popen([sys.executable, __file__, "--node", ",".join(g), "--steps", str(steps), "--out",
-                               str(out)]) for g in groups]
+                               str(out), *([] if recorder else ["--no-recorder"])]) for g in groups]
     try:
         deadline = time.monotonic() + 60 + steps / 50
         while not (out / "floor.json").exists():
@@ -183,7 +197,7 @@ def run_floor(steps: int, composed: bool, out: Path) -> float:
                 raise RuntimeError("the floor graph did not finish")
             time.sleep(0.05)
         time.sleep(0.3)                               # the recorder takes the last step's messages
-        return json.loads((out / "floor.json").read_text())["steps_per_s"]
+        return json.loads((out / "floor.json").read_text())
     finally:
         for p in procs:
             if p.poll() is None:
@@ -201,16 +215,18 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--composed", action="store_true", help="all nodes in one process on one executor")
     ap.add_argument("--out", type=Path, help="where to write floor.json and the bag (default: a temporary folder)")
+    ap.add_argument("--no-recorder", action="store_true", help="leave the recorder out")
     ap.add_argument("--node", help=argparse.SUPPRESS)          # (internal: the nodes of one process)
     args = ap.parse_args(argv)
     if args.node:
-        spin(args.node.split(","), args.out, args.steps)
+        spin(args.node.split(","), args.out, args.steps, recorder=not args.no_recorder)
         return 0
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp)
         out.mkdir(parents=True, exist_ok=True)
-        rate = run_floor(args.steps, args.composed, out)
-    print(json.dumps({"composed" if args.composed else "processes": rate}))
+        floor = run_floor(args.steps, args.composed, out, recorder=not args.no_recorder)
+    print(json.dumps({"mode": "composed" if args.composed else "processes", "recorder": not args.no_recorder,
+                      **floor}))
     return 0
 
 

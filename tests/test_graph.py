@@ -225,7 +225,8 @@ def test_the_benchmarks_floor_graph_carries_the_graphs_messages(tmp_path, mode):
                           str(tmp_path), *(["--composed"] if mode == "composed" else [])],
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert json.loads(out.stdout)[mode] > 0
+    floor = json.loads(out.stdout)
+    assert floor["mode"] == mode and floor["steps_per_s"] > 0 and floor["work_us_per_step"] > 0
     counts = {}
     for topic, _, _ in read_bag(tmp_path / "bag"):
         counts[topic] = counts.get(topic, 0) + 1
@@ -233,3 +234,20 @@ def test_the_benchmarks_floor_graph_carries_the_graphs_messages(tmp_path, mode):
     for topic, n in counts.items():
         want = steps // 10 if topic == "/hk/h1_state" else steps
         assert want - 1 <= n <= want, (topic, n)          # (the last step's may come after the stop)
+
+
+def test_an_interrupted_composed_run_keeps_its_trajectory_from_the_containers_bag(tmp_path):
+    """Composed, the recorder is in the container and the supervisor reads the trajectory from its bag: after a
+    SIGINT the trace holds every step the bag holds whole, and they are the batch runner's."""
+    proc = start_graph(tmp_path, "--composed", "--steps", "100000", "--seed", "2")
+    wait_graph_info(tmp_path, proc)
+    time.sleep(3.0)                                   # under way
+    interrupt(proc)
+    assert proc.returncode == 130, proc.stderr.read()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    graph = read_trace(tmp_path / "trajectory.csv")
+    assert summary["complete"] is False and summary["steps"] == len(graph) > 100
+    run = Run(load_experiment(ROOT / "config" / "paper.yaml", seed=2))
+    batch = np.array([run.step() for _ in range(len(graph))])
+    run.close()
+    assert np.array_equal(graph, batch)

@@ -57,6 +57,15 @@ def parse_wait_for(text: str) -> tuple[str, int]:
     return pattern.lstrip("/"), n
 
 
+def pairs(text: str) -> dict[str, int]:
+    """'a=1,b=2' (as the nodes' diagnostics give counts and steps per topic) as a dict."""
+    out = {}
+    for item in filter(None, text.split(",")):
+        key, _, value = item.partition("=")
+        out[key] = int(value)
+    return out
+
+
 def problems(view: GraphView, nodes: set[str], paradigm: str, topics, wait_for=()) -> list[str]:
     """What keeps the graph from starting, each as a phrase for a message; empty when it may start.
     ``topics`` are all topics of the contract, ``wait_for`` (pattern, count) pairs."""
@@ -77,10 +86,9 @@ def problems(view: GraphView, nodes: set[str], paradigm: str, topics, wait_for=(
         if report is None:
             out.append(f"the diagnostics of {n}")
             continue
-        for item in filter(None, report.get("subscribers", "").split(",")):
-            t, _, count = item.partition("=")
+        for t, count in pairs(report.get("subscribers", "")).items():
             want = len(view.subscribers.get(t, []))
-            if int(count) < want:
+            if count < want:
                 out.append(f"{n}'s match of {t} ({count} of {want} subscribers)")
     for pattern, n in wait_for:
         for t in [t for t in topics if fnmatch.fnmatchcase(t, pattern)]:

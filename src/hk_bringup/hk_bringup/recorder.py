@@ -1,31 +1,33 @@
-"""The recorder of a graph run: every topic into the bag, and the decoded messages of the trajectory's topics to
-the supervisor."""
+"""The recorder of a graph run: every topic into the bag, the decoded messages of the trajectory's topics to a
+callback. In the multi-process graph it runs in the supervisor's process and takes everything over DDS; in the
+composed graph it runs inside the container (hk_bringup.container), takes every message in-process (hk_common.intra)
+and reports its progress on /diagnostics, so that no topic has to go out over DDS for it."""
 from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
 
-from .readiness import RECORDER
+from .readiness import pairs
 
 TRACE_TOPICS = ("pose", "wheel_velocities", "task", "motor_commands", "b")   # what the trajectory needs
 
 
 class Recorder:
-    """Subscribes to every topic of the graph, writes each message to the bag and hands the decoded ones to the
-    supervisor. Deep reliable queues: in lock-step nothing is lost (see ros2-on-pypi.md on depth-1 recorders)."""
+    """Subscribes ``node`` to every topic of the graph, writes each message to the bag and hands the decoded ones
+    of the trajectory's topics to ``on_message``. Deep reliable queues: in lock-step nothing is lost (a depth-1
+    recorder loses messages under load)."""
 
-    def __init__(self, namespace: str, bag_dir: Path, topics: dict[str, tuple[str, ...]],
+    def __init__(self, node, bag_dir: Path, topics: dict[str, tuple[str, ...]],
                  on_message: Callable[[str, list[float]], None]):
-        import rclpy
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
-        from hk_common.cdr import CdrError, decode
+        from hk_common.intra import raw_subscription
         from hk_common.node import LOCKSTEP_QOS
-        from hk_common.topics import BadMessage, check
 
         from .bag import BagWriter
-        self.node = rclpy.create_node(RECORDER, namespace=namespace)
+        self.node = node
+        namespace = node.get_namespace()
         self.malformed = 0
         self.last_step: dict[str, int] = {}
         types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
@@ -39,36 +41,43 @@ class Recorder:
 
             def callback(raw, topic=name, full=full, layout=layout):
                 self.bag.write(full, raw)          # the bag keeps everything that was on the wire
-                try:
-                    step, values = check(topic, layout, decode(raw))
-                except (BadMessage, CdrError):
+                message = decoded(topic, layout, raw)
+                if message is None:
                     self.malformed += 1
                     return
-                self.last_step[topic] = max(step, self.last_step.get(topic, -1))
+                self.last_step[topic] = max(message[0], self.last_step.get(topic, -1))
                 if topic in TRACE_TOPICS:
-                    on_message(topic, [step, *values])
-            self.subs.append(self.node.create_subscription(Float64MultiArray, full, callback, LOCKSTEP_QOS,
-                                                           raw=True))
-        self.subs.append(self.node.create_subscription(Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
-                                                       LOCKSTEP_QOS, raw=True))
+                    on_message(topic, message)
+            self.subs.append(raw_subscription(node, Float64MultiArray, full, callback, LOCKSTEP_QOS))
+        self.subs.append(raw_subscription(node, Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
+                                          LOCKSTEP_QOS))
 
     def matched_publishers(self, topic: str) -> int:
         """How many publishers of ``topic`` (relative name) this recorder's subscription has matched."""
         return self.subs[self.topic_index[topic]].get_publisher_count()
 
-    @property
-    def per_step_topics(self) -> set[str]:
-        """The topics with a publisher and a message every step (h1_state is periodic)."""
-        return self.published - {"h1_state"}
-
-    def behind(self, step: int) -> list[str]:
-        """The per-step topics whose message of ``step`` has not been recorded yet."""
-        return sorted(t for t in self.per_step_topics if self.last_step.get(t, -1) < step)
-
-    def recorded_through(self) -> int:
-        """The last step recorded on every per-step topic (in lock-step each comes in step order)."""
-        return min((self.last_step.get(t, -1) for t in self.per_step_topics), default=-1)
-
     def close(self) -> None:
         self.bag.close()
-        self.node.destroy_node()
+
+
+def decoded(topic: str, layout, raw: bytes) -> list[float] | None:
+    """[step, *values] of a well-formed message of ``topic``, None for a malformed one."""
+    from hk_common.cdr import CdrError, decode
+    from hk_common.topics import BadMessage, check
+    try:
+        step, values = check(topic, layout, decode(raw))
+    except (BadMessage, CdrError):
+        return None
+    return [step, *values]
+
+
+def recorded_through(last_steps: dict[str, int], published: set[str]) -> int:
+    """The last step recorded on every topic of ``published`` that has a message every step (h1_state is
+    periodic). In lock-step each topic comes in step order."""
+    return min((last_steps.get(t, -1) for t in published - {"h1_state"}), default=-1)
+
+
+def parse_report(report: dict[str, str]) -> tuple[dict[str, int], dict[str, int], list[float]]:
+    """A container recorder's /diagnostics values as (last_steps, matched, task)."""
+    task = [float(v) for v in report.get("task", "").split(",") if v]
+    return pairs(report.get("last_steps", "")), pairs(report.get("matched", "")), task

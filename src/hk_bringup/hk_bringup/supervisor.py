@@ -1,6 +1,10 @@
 """The graph supervisor: starts the nodes of a graph description, records every topic, watches the processes,
 and writes the run directory. ``scripts/run_graph.py`` is its command line.
 
+The recorder: with one process per node it runs here and takes every topic over DDS, the trajectory as it comes;
+in a composed graph it runs in the container, where every message reaches it in-process (hk_common.intra), and
+this supervisor follows the run from the recorder's /diagnostics and reads the trajectory from the bag at the end.
+
 Isolation: the graph gets a ROS_DOMAIN_ID of its own (given, or the first free one from 100 up, held by a lock
 file for the run) and discovery stays on localhost. Lock-step start: the supervisor calls the simulator's
 ``~/start`` once the DDS graph shows that no first message can be lost (hk_bringup.readiness). The goals of the
@@ -27,11 +31,12 @@ from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
 from hk_common.topics import TASK, topic_table
 
+from .bag import BagError, read_bag
 from .graph import load_graph, node_args
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
-from .recorder import TRACE_TOPICS, Recorder
+from .recorder import TRACE_TOPICS, Recorder, decoded, parse_report, recorded_through
 from .results import summarize, trace_columns, trace_row, write_run_dir
 
 TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries of a task message
@@ -73,6 +78,9 @@ class Supervisor:
         self.started = self.ended = None
         self.rss_mb = {}
         self.recorded_through = None    # lock-step: the last step the bag holds on every per-step topic
+        self.published: set[str] = set()       # the topics that had publishers when the run started
+        self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
+        self.recorder = None                   # here, with one process per node
 
     # -- the run -----------------------------------------------------------------------------------------------
     def _note_signal(self, signum, frame) -> None:
@@ -100,25 +108,31 @@ class Supervisor:
         self.stop_signal = None
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._note_signal)
-        recorder = executor = None
+        node = executor = None
         t0 = time.perf_counter()
         complete = False
         try:
             self.start_processes(params)
             self.write_graph_info(lock.domain_id)
-            recorder = Recorder(self.namespace, self.run_dir / "bag", self.topics, self.on_message)
+            node = rclpy.create_node("hk_supervisor" if self.composed else RECORDER, namespace=self.namespace)
+            if not self.composed:
+                self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.on_message)
             executor = make_executor()
-            executor.add_node(recorder.node)
-            self.wait_and_start(recorder.node, executor, recorder)
+            executor.add_node(node)
+            self.wait_and_start(node, executor)
             self.started = time.perf_counter()
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
                           f"{', '.join(self.processes.procs)} ({'composed' if self.composed else 'one process each'})")
-            complete = self.watch(executor, recorder, t0)
+            complete = self.watch(executor, t0)
         finally:
             self.processes.stop()
-            if recorder is not None:
-                self.finish_recording(executor, recorder)
-                recorder.close()
+            if self.recorder is not None:
+                self.finish_recording(executor)
+                self.recorder.close()
+            elif self.started is not None:
+                self.read_recording()
+            if node is not None:
+                node.destroy_node()
             rclpy.try_shutdown()
             lock.release()
             summary = self.write_outputs(time.perf_counter() - t0, complete)
@@ -140,8 +154,9 @@ class Supervisor:
     def start_processes(self, params: Path) -> None:
         if self.composed:
             spec_file = self.run_dir / "composed.json"
-            spec_file.write_text(json.dumps([{"module": n.module, "cli_args": node_args(n, self.namespace, params)}
-                                             for n in self.nodes], indent=1))
+            recorder = {"namespace": self.namespace, "bag": str(self.run_dir / "bag"), "motors": list(self.cfg.motors)}
+            nodes = [{"module": n.module, "cli_args": node_args(n, self.namespace, params)} for n in self.nodes]
+            spec_file.write_text(json.dumps({"nodes": nodes, "recorder": recorder}, indent=1))
             self.processes.launch("container", [sys.executable, "-m", "hk_bringup.container", str(spec_file)])
             return
         for n in self.nodes:
@@ -155,41 +170,43 @@ class Supervisor:
                 "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids}
         (self.run_dir / "graph.json").write_text(json.dumps(info, indent=1))
 
-    def graph_view(self, node, recorder, reports: dict, client) -> GraphView:
+    def graph_view(self, node, client) -> GraphView:
         """The graph as this supervisor's participant sees it now (see hk_bringup.readiness)."""
         ns = self.namespace
         view = GraphView(nodes={n for n, space in node.get_node_names_and_namespaces() if space == ns},
-                         reports=reports, start_ready=client.service_is_ready())
+                         reports=self.reports, start_ready=client.service_is_ready())
+        matched = parse_report(self.reports.get(RECORDER, {}))[1]
         for t in self.topics:
             full = f"{ns}/{t}"
             view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)]
             view.subscribers[t] = [i.node_name for i in node.get_subscriptions_info_by_topic(full)]
-            view.recorder_matched[t] = recorder.matched_publishers(t)
+            view.recorder_matched[t] = (self.recorder.matched_publishers(t) if self.recorder
+                                        else matched.get(t, 0))
         view.diagnostics = {i.node_name for i in node.get_publishers_info_by_topic("/diagnostics")
                             if i.node_namespace == ns}
         return view
 
-    def wait_and_start(self, node, executor, recorder) -> None:
+    def on_diagnostics(self, msg) -> None:
+        for st in msg.status:
+            ns, _, name = st.name.rpartition("/")
+            if ns == self.namespace:
+                self.reports[name] = {kv.key: kv.value for kv in st.values}
+
+    def wait_and_start(self, node, executor) -> None:
         """Start the simulator once the DDS graph says that no first message can be lost (hk_bringup.readiness):
-        lock-step would wait for a lost one forever."""
+        lock-step would wait for a lost one forever. (/diagnostics stays subscribed: in a composed graph it is
+        how the recorder tells how far the run has come.)"""
         from diagnostic_msgs.msg import DiagnosticArray
         from std_srvs.srv import Trigger
         expected = {n.name for n in self.nodes}
-        reports: dict[str, dict] = {}
-
-        def on_diagnostics(msg):
-            for st in msg.status:
-                ns, _, name = st.name.rpartition("/")
-                if ns == self.namespace:
-                    reports[name] = {kv.key: kv.value for kv in st.values}
-        sub = node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 50)
+        node.create_subscription(DiagnosticArray, "/diagnostics", self.on_diagnostics, 50)
         deadline = time.monotonic() + self.discovery_timeout
         client = node.create_client(Trigger, f"{self.namespace}/hk_sim/start")
         ready_since = None
         while True:
             self.processes.check()
             self.spin(executor)
-            view = self.graph_view(node, recorder, reports, client)
+            view = self.graph_view(node, client)
             missing = problems(view, expected, self.cfg.paradigm, self.topics, self.wait_for)
             now = time.monotonic()
             if missing:
@@ -201,8 +218,7 @@ class Supervisor:
             if now > deadline:
                 raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
                                  f"for: {'; '.join(missing) or 'the graph to settle'}")
-        node.destroy_subscription(sub)
-        recorder.published = {t for t in self.topics if view.publishers[t]}
+        self.published = {t for t in self.topics if view.publishers[t]}
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -212,19 +228,31 @@ class Supervisor:
         if not future.result().success:
             raise GraphError(f"hk_sim refused to start: {future.result().message}")
 
-    def watch(self, executor, recorder, t0: float) -> bool:
+    def last_steps(self) -> dict[str, int]:
+        """The newest step recorded on each topic: by the recorder here, or as the container's recorder reports."""
+        if self.recorder is not None:
+            return self.recorder.last_step
+        return parse_report(self.reports.get(RECORDER, {}))[0]
+
+    def watch(self, executor, t0: float) -> bool:
         last_step = self.steps - 1
+        lockstep = self.stepping == "lockstep"
         next_report = next_check = time.monotonic() + 2.0
         last_pose_at = None
         progress, progress_at = -1, time.monotonic()
-        while not self.row_complete(last_step):
+        while True:
             self.spin(executor)
+            steps = self.last_steps()
+            self.newest = max(self.newest, max(steps.values(), default=-1))
+            # Topics arrive in any order: the run is over when the last step is recorded on every topic.
+            if lockstep and recorded_through(steps, self.published) >= last_step:
+                break
             if self.newest != progress:
                 progress, progress_at = self.newest, time.monotonic()
-            elif self.stepping == "lockstep" and time.monotonic() - progress_at > self.stall_timeout:
+            elif lockstep and time.monotonic() - progress_at > self.stall_timeout:
                 raise GraphError(f"no progress for {self.stall_timeout:g} s at step {progress}: a node hangs or a "
                                  f"message of that step never arrived; see the nodes' logs and /diagnostics")
-            if self.stepping == "realtime" and "pose" in self.rows.get(last_step + 1, self.rows.get(last_step, {})):
+            if not lockstep and steps.get("pose", -1) >= last_step:
                 # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
                 last_pose_at = last_pose_at or time.monotonic()
                 if time.monotonic() - last_pose_at > 1.0:
@@ -236,36 +264,54 @@ class Supervisor:
             if now >= next_report:
                 next_report = now + 2.0
                 self.report(t0)
-        # Topics arrive in any order: let the recording catch up on the last step's other messages too.
-        deadline = time.monotonic() + 2.0
-        while self.stepping == "lockstep" and recorder.behind(last_step) and time.monotonic() < deadline:
-            self.spin(executor)
         self.ended = time.perf_counter()
         import psutil
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
 
-    def finish_recording(self, executor, recorder) -> None:
+    def finish_recording(self, executor) -> None:
         """With the nodes stopped, take what is still queued for the recorder; in lock-step the trace then ends at
         the last step the bag holds whole (an interrupt can land between one topic's message and another's)."""
         deadline = time.monotonic() + 1.0
         last = len(self.trace()) - 1
-        while executor is not None and recorder.behind(last) and time.monotonic() < deadline:
+        while (executor is not None and recorded_through(self.recorder.last_step, self.published) < last
+               and time.monotonic() < deadline):
             executor.spin_once(timeout_sec=0.05)
-        if self.stepping == "lockstep" and recorder.published:
-            self.recorded_through = recorder.recorded_through()
+        if self.stepping == "lockstep" and self.published:
+            self.recorded_through = recorded_through(self.recorder.last_step, self.published)
 
-    def row_complete(self, k: int) -> bool:
-        """Every message of step k that the trajectory needs has been taken in. (Messages of one step on different
-        topics can arrive in any order: the command may come before the pose it was computed from.)"""
-        row = self.rows.get(k)
-        return row is not None and all(t in row for t in self.needed)
+    def read_recording(self) -> None:
+        """Composed: the trajectory from the bag that the container's recorder closed (or, if the container was
+        killed before it could, from what the bag holds up to its last whole chunk)."""
+        bag = self.run_dir / "bag"
+        try:
+            try:
+                messages = list(read_bag(bag))
+            except BagError:
+                messages = list(read_bag(bag, recover=True))
+        except BagError as err:
+            self.progress(f"no trajectory: {err}")
+            return
+        last_steps: dict[str, int] = {}
+        prefix = f"{self.namespace}/"
+        for full, _, raw in messages:
+            topic = full[len(prefix):] if full.startswith(prefix) else None
+            message = decoded(topic, self.topics[topic], raw) if topic in self.topics else None
+            if message is None:
+                continue
+            last_steps[topic] = max(message[0], last_steps.get(topic, -1))
+            if topic in TRACE_TOPICS:
+                self.on_message(topic, message)
+        if self.stepping == "lockstep" and self.published:
+            self.recorded_through = recorded_through(last_steps, self.published)
 
     @property
     def needed(self) -> tuple[str, ...]:
         return tuple(t for t in TRACE_TOPICS if t != "b" or self.paradigm.h2_output == "b")
 
     def report(self, t0: float) -> None:
+        if self.recorder is None:
+            self.note_task(parse_report(self.reports.get(RECORDER, {}))[2])
         steps = max(self.newest, 0)
         sim_t = steps * self.cfg.sim.control_dt
         wall = time.perf_counter() - t0
@@ -283,6 +329,11 @@ class Supervisor:
         row[topic] = data[1:]
         self.newest = max(self.newest, step)
         if topic == "task" and step == self.newest:
+            self.note_task(data)
+
+    def note_task(self, data: list[float]) -> None:
+        """The goals reached so far, from a task message ([step, *entries])."""
+        if data:
             self.reached = {w: int(data[1 + TASK_ENTRY[f"reached_{w}"]]) for w in self.reached}
 
     # -- outputs -----------------------------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, Header
 
-from . import cdr
+from . import cdr, intra
 from .config import ConfigError, FieldSpec, build, specs, updated
 from .node_params import NodeParams
 from .task import TaskConfig
@@ -33,12 +33,13 @@ class TopicPublisher:
     def __init__(self, node: Node, topic: str, layout):
         self.topic, self.label, self.size = topic, label(layout), len(layout)
         self.pub = node.create_publisher(Float64MultiArray, topic, LOCKSTEP_QOS)
+        self._publish = intra.raw_publish(self.pub)
 
     def send(self, step: int, values) -> None:
         data = (float(step), *map(float, values))
         if len(data) != self.size:
             raise ValueError(f"{self.topic}: {len(data)} entries for layout {self.label}")
-        self.pub.publish(cdr.encode(self.label, data))
+        self._publish(cdr.encode(self.label, data))
 
 
 # -- parameters ---------------------------------------------------------------------------------------------------
@@ -234,6 +235,6 @@ class HkNode(Node):
                 self.reject(str(err))
                 return
             callback(step, values)
-        sub = self.create_subscription(Float64MultiArray, topic, on_raw, LOCKSTEP_QOS, raw=True)
+        sub = intra.raw_subscription(self, Float64MultiArray, topic, on_raw, LOCKSTEP_QOS)
         self._inputs.append((topic, sub))
         return sub

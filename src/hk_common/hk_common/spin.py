@@ -9,6 +9,12 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from . import intra
+
+# In-process messages delivered between two executor rounds (hk_common.intra): about 10 lock-step steps, so that
+# services, timers and DDS are served every few milliseconds.
+DRAIN_BUDGET = 100
+
 
 def spin_nodes(factories: Sequence[Callable[[], Node]], args=None) -> int:
     """Make the nodes, spin them on one events executor, and shut down cleanly on Ctrl-C or SIGTERM (each
@@ -26,9 +32,12 @@ def spin_nodes(factories: Sequence[Callable[[], Node]], args=None) -> int:
         executor = make_executor()
         for node in nodes:
             executor.add_node(node)
+        bus = intra.current()
+        waiting = False
         # rclpy 7.1's EventsExecutor.spin() never serves services (parameters, ~/start); spin_once() does.
         while rclpy.ok() and not stop:
-            executor.spin_once(timeout_sec=0.25)
+            executor.spin_once(timeout_sec=0.0 if waiting else 0.25)
+            waiting = bus is not None and bus.drain(DRAIN_BUDGET)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

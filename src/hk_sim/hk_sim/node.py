@@ -11,6 +11,7 @@ from __future__ import annotations
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
+from hk_common import intra
 from hk_common.cdr import encode_clock
 from hk_common.config import ConfigError, specs
 from hk_common.node import LOCKSTEP_QOS, HkNode
@@ -43,7 +44,7 @@ class SimNode(HkNode):
         self.pub_task = self.publisher("task")
         # Simulated time, as CDR bytes (no message object a step); reliable and keep-all like every topic of the
         # graph, so that the recording holds every step's clock.
-        self.pub_clock = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
+        self.pub_clock = intra.raw_publish(self.create_publisher(Clock, "/clock", LOCKSTEP_QOS))
         self.subscribe("motor_commands", self.on_command)
         self.create_service(Trigger, "~/start", self.on_start)
         self.obs = None
@@ -90,7 +91,7 @@ class SimNode(HkNode):
             self.get_logger().info(f"t = {o.time:.1f} s (step {o.step}): {stage}"
                                    + (", the defect in force" if o.defect else "")
                                    + f"; goals reached so far: {self.referee.reached}")
-        self.pub_clock.publish(encode_clock(o.time))
+        self.pub_clock(encode_clock(o.time))
 
     def finished(self) -> bool:
         return 0 < self.params.max_steps <= self.obs.step
