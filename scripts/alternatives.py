@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Goals reached by the shipped alternatives beside the paper's framework, a few seeds each, batch runner.
 
-    python scripts/alternatives.py                  # seeds 1-3: p, H1 = sox, H1 = dep, H2 = steering rule (s)
+    python scripts/alternatives.py                  # seeds 1-3: p, H1 = sox, H1 = dep, H2 = steering rule (s),
+                                                    # H2 = the learned policy (c)
+    python scripts/alternatives.py --variants s c --seeds 1 2 3 4 5 6 7 8 9 10
 
 Each variant is one config file of config/ (the full schedule of the paper); the table goes to stdout and to
 docs/alternatives.csv. Any row can be repeated through the graph: `python scripts/run_graph.py --config
@@ -21,7 +23,8 @@ from hk_bringup.params import load_experiment
 
 ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {"p (paper: Q-learning over b, homeokinetic H1)": "paper.yaml", "H1 = Sox": "sox.yaml",
-            "H1 = DEP": "dep.yaml", "H2 = steering rule (s)": "steering.yaml"}
+            "H1 = DEP": "dep.yaml", "H2 = steering rule (s)": "steering.yaml",
+            "H2 = learned linear policy (c)": "learned.yaml"}
 
 
 def run_one(job):
@@ -34,17 +37,29 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
     ap.add_argument("--jobs", type=int, default=mp.cpu_count())
+    ap.add_argument("--variants", nargs="+", help="only these (by the letter in brackets or the config's name)")
     ap.add_argument("--out", type=Path, default=ROOT / "docs" / "alternatives.csv")
     args = ap.parse_args(argv)
-    jobs = [(name, seed) for name in VARIANTS for seed in args.seeds]
+    names = [n for n in VARIANTS if not args.variants or any(
+        n.endswith(f"({v})") or VARIANTS[n] == f"{v}.yaml" for v in args.variants)]
+    if not names:
+        ap.error(f"--variants {' '.join(args.variants)} names none of {', '.join(VARIANTS.values())}")
+    jobs = [(name, seed) for name in names for seed in args.seeds]
     with mp.get_context("spawn").Pool(args.jobs) as pool:
-        rows = sorted(pool.map(run_one, jobs), key=lambda r: (list(VARIANTS).index(r[0]), r[1]))
+        rows = pool.map(run_one, jobs)
+    # The table keeps the rows of variants and seeds not run now.
+    kept = []
+    if args.out.exists():
+        with open(args.out, newline="") as f:
+            kept = [(r[0], int(r[1]), int(r[2]), int(r[3])) for r in list(csv.reader(f))[1:]
+                    if r[0] in VARIANTS and (r[0], int(r[1])) not in {(n, s) for n, s, *_ in rows}]
+    table = sorted(kept + rows, key=lambda r: (list(VARIANTS).index(r[0]), r[1]))
     tmp = args.out.with_suffix(".tmp")
     with open(tmp, "w", newline="") as f:
-        csv.writer(f).writerows([("variant", "seed", "goals_normal", "goals_defect"), *rows])
+        csv.writer(f).writerows([("variant", "seed", "goals_normal", "goals_defect"), *table])
     tmp.replace(args.out)
     print("| variant | seeds | goals, normal test | goals, defective test |\n|---|---|---|---|")
-    for name in VARIANTS:
+    for name in names:
         mine = [r for r in rows if r[0] == name]
         normal, defect = (np.array([r[k] for r in mine]) for k in (2, 3))
         print(f"| {name} | {', '.join(str(r[1]) for r in mine)} | {normal.mean():.1f} ({', '.join(map(str, normal))}) "

@@ -12,7 +12,7 @@ from graph_helpers import ROOT, TOPICS, Probe, alive, interrupt, start_graph, wa
 from hk_bringup.bag import read_arrays, read_bag
 from hk_bringup.batch import Run
 from hk_bringup.params import load_experiment
-from hk_bringup.results import read_trace
+from hk_bringup.results import motor_columns, read_trace
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -251,3 +251,20 @@ def test_an_interrupted_composed_run_keeps_its_trajectory_from_the_containers_ba
     batch = np.array([run.step() for _ in range(len(graph))])
     run.close()
     assert np.array_equal(graph, batch)
+
+
+def test_the_learned_h2_runs_in_the_graph_by_one_line_and_equals_the_batch_runner(tmp_path):
+    """config/learned.yaml differs from the paper's by `paradigm: c`: the H2 node runs the policy that
+    scripts/train_h2.py trained in the Gymnasium environment."""
+    config = ROOT / "config" / "learned.yaml"
+    assert "paradigm: c" in config.read_text()
+    steps = 700
+    proc = start_graph(tmp_path, "--config", str(config), "--steps", str(steps))
+    assert proc.wait(timeout=180) == 0, proc.stderr.read()
+    graph = read_trace(tmp_path / "trajectory.csv")
+    run = Run(load_experiment(config))
+    batch = np.array([run.step() for _ in range(steps)])
+    run.close()
+    assert np.array_equal(graph, batch)
+    b = motor_columns(graph, "b")[600:]                   # set by the policy after the H1 minute
+    assert len(np.unique(b.round(6), axis=0)) > 3

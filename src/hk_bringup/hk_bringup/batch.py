@@ -43,19 +43,26 @@ class Run:
             h1 = CONTROLLERS[cfg.h1_controller](n, n, derive_rng(cfg.seed, "h1"), cfg.h1)
             self.framework = Framework(h1, cfg.prepost.make(n))
         self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
+        self.referee.follow(self.obs.step, self.obs.pose)        # (every observation is refereed when it comes)
 
-    def step(self) -> list[float]:
-        obs = self.obs
-        self.referee.follow(obs.step, obs.pose)
-        decision: Decision = self.h2.step(obs.step, obs.pose, obs.wheel, self.referee.active)
+    def step(self, b=None) -> list[float]:
+        """One control step; ``b`` given (the framework's paradigms only) is used in place of H2's decision, which
+        is how the Gymnasium environment (hk_bringup.env) puts its agent in H2's place."""
+        obs, active = self.obs, self.referee.active
+        if b is None:
+            decision: Decision = self.h2.step(obs.step, obs.pose, obs.wheel, active)
+            b, command = decision.b, decision.motors
+        elif self.framework is None:
+            raise ValueError(f"paradigm {self.cfg.paradigm} has no framework: there is no b to set")
         if self.framework is None:
-            command, b = decision.motors, np.ones(len(self.cfg.motors))
+            b = np.ones(len(self.cfg.motors))
         else:
-            self.framework.prepost.request(decision.b)
+            self.framework.prepost.request(b)
             command = self.framework.step(obs.wheel)
             b = self.framework.prepost.b
         self.obs = self.sim.step(command)
-        return trace_row(obs.step, obs.pose_values(), obs.wheel, command, b, self.referee.active)
+        self.referee.follow(self.obs.step, self.obs.pose)
+        return trace_row(obs.step, obs.pose_values(), obs.wheel, command, b, active)
 
     def close(self) -> None:
         self.sim.close()

@@ -1,12 +1,13 @@
 """The paradigms of the experiment and everything that differs between them, in one table. Imports no rclpy.
 
-The paper compares three ways to reach the goals (docs/experiment.md); a fourth shows that any method can set b.
+The paper compares three ways to reach the goals (docs/experiment.md); a fourth shows that any method can set b,
+and a fifth runs a policy trained in the Gymnasium environment (hk_bringup.env, scripts/train_h2.py).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-POLICIES = ("q_learning", "steering_rule", "none")
+POLICIES = ("q_learning", "steering_rule", "learned", "none")
 
 
 @dataclass(frozen=True)
@@ -28,4 +29,6 @@ PARADIGMS = {
                   "q_learning"),
     "h": Paradigm("pure homeokinesis: no H2 actions, b = 1; the goals are still counted", True, "b", "none"),
     "s": Paradigm("no learning: a steering rule sets b from the goal angle", True, "b", "steering_rule"),
+    "c": Paradigm("a learned continuous policy sets b from the goal angle and distance (policy_in)", True, "b",
+                  "learned"),
 }

@@ -36,10 +36,18 @@ class H2Config:
                                        lo=0.0, hi=180.0, lo_open=True)
     learning: bool = param(True, "learn; false tests the loaded (or prior) tables greedily throughout",
                            read_only=True)
+    b_low: float = param(0.5, "continuous b (paradigm c, the Gymnasium environment): its lower bound", lo=0.0,
+                         lo_open=True, read_only=True)
+    b_high: float = param(1.0, "continuous b: its upper bound (above 1 H1 sees its sensors shrink and stalls)",
+                          lo=0.0, lo_open=True, read_only=True)
+    policy_in: str = param("", "paradigm c: the policy file (JSON, scripts/train_h2.py; empty: the one shipped "
+                           "with hk_h2)", read_only=True)
 
     def validate(self) -> None:
         if self.reward_drift < self.reward_on_target:
             raise ConfigError("'reward_drift' must not be below 'reward_on_target'")
+        if self.b_low >= self.b_high:
+            raise ConfigError("'b_low' must be below 'b_high'")
 
     def check_motors(self, motors: int) -> None:
         """ConfigError unless each action has one entry per motor of a robot with ``motors`` motors."""

@@ -4,8 +4,9 @@ Every control step it is told the active goal (by the task's referee, hk_common.
 steps after the H1-only phase it runs one Q-learning tick (docs/experiment.md, H2): all goals' tables learn from
 the shared last action, the active goal's table picks the next one. What an action is depends on the paradigm
 (hk_common.paradigms): a vector b for the pre-/post-processing of H1 (p), a motor primitive sent to the wheels
-directly (m), none (h: b stays 1), or b from a steering rule that slows the wheels on the goal's side, down to
-steering_min_b at steering_full_angle and beyond (s: any method can drive b).
+directly (m), none (h: b stays 1), b from a steering rule that slows the wheels on the goal's side, down to
+steering_min_b at steering_full_angle and beyond (s: any method can drive b), or b from a learned continuous
+policy of the goal angle, the distance and the wheel sensors (c: hk_h2.policy).
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from hk_common.task import TaskConfig
 from hk_common.topics import sides
 
 from .config import H2Config
+from .policy import SHIPPED_POLICY, LinearPolicy, observation
 from .qlearning import QTable
 from .task import angle_reward, angle_state, goal_in_robot_frame, motion_angle
 
@@ -60,6 +62,9 @@ class GoalController:
         self.rate, self.explore = 0.0, 0.0
         self.last_step = -1
         self.b_rule = np.ones(len(motors))
+        self.policy = None
+        if self.kind.policy == "learned":
+            self.policy = LinearPolicy.load(cfg.policy_in or SHIPPED_POLICY)
 
     def set_params(self, changes) -> None:
         """Run-time changes of rates and thresholds; the actions, the paradigm and the tick are fixed."""
@@ -79,17 +84,21 @@ class GoalController:
         cfg, sched = self.cfg, self.schedule
         tick = self.kind.policy != "none" and step >= sched.start and (step - sched.start) % cfg.tick_steps == 0
         if tick:
-            self._tick(step, pose, wheel[0])
+            self._tick(step, pose, wheel)
         if self.kind.h2_output == "motor_commands":
             motors = np.zeros(len(self.motors)) if self.action is None else self.motor_actions[self.action]
             return Decision(None, motors.copy(), tick)
-        if self.kind.policy == "steering_rule":
+        if self.kind.policy in ("steering_rule", "learned"):
             return Decision(self.b_rule.copy(), None, tick)
         b = np.ones(len(self.motors)) if self.action is None else self.b_actions[self.action]
         return Decision(b.copy(), None, tick)
 
-    def _tick(self, step: int, pose, wheel0: float) -> None:
+    def _tick(self, step: int, pose, wheel) -> None:
         cfg = self.cfg
+        if self.policy is not None:
+            self.b_rule = side_b(self.policy.act(observation(pose, wheel, self.goals[self.active])), self.motors)
+            return
+        wheel0 = wheel[0]
         if cfg.learning and self.kind.policy == "q_learning":
             self.rate, self.explore = self.schedule.rates(step, cfg.learning_rate, cfg.exploration,
                                                           cfg.decay_exploration)
@@ -124,4 +133,12 @@ def steering_b(alpha: float, min_b: float, full_angle: float, motors) -> np.ndar
     b = np.ones(len(motors))
     left, right = sides(motors)
     b[left if alpha < 0 else right] = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
+    return b
+
+
+def side_b(b_sides, motors) -> np.ndarray:
+    """b per motor from (b_left, b_right) for the named ``motors`` (hk_common.topics.sides)."""
+    b = np.ones(len(motors))
+    left, right = sides(motors)
+    b[left], b[right] = b_sides[0], b_sides[1]
     return b
