@@ -3,10 +3,12 @@
 normal test, defect, defective test); then figure 3 (goals per paradigm and case), figure 2 (traces of one run per
 paradigm), a results table and a Markdown report beside the paper's figures.
 
-    python scripts/reproduce.py                     # 30 runs, batch runner, all cores
+    python scripts/reproduce.py                     # 30 runs, batch runner, one dask worker per core
     python scripts/reproduce.py --quick             # a short schedule, one seed: the smoke variant
     python scripts/reproduce.py --graph --jobs 1    # every run through the real ROS 2 graph
+    python scripts/reproduce.py --scheduler tcp://HOST:8786   # on a dask cluster of your own
 
+It is the sweep of the paper's three paradigms (hk_bringup.sweep, as scripts/sweep.py), on dask.distributed.
 Resumable: a finished run (its summary.json says complete, for the same configuration) is kept and skipped on a
 rerun; an interrupted run leaves no half-written result. Every run directory holds its complete config.yaml, so
 any single run can be repeated on its own: `python scripts/run_graph.py --config <run>/config.yaml`.
@@ -15,20 +17,17 @@ from __future__ import annotations
 
 import argparse
 import csv
-import hashlib
 import json
-import multiprocessing as mp
-import subprocess
+import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from hk_bringup.batch import run_batch
-from hk_bringup.params import ExperimentConfig, load_experiment
+from hk_bringup.params import ExperimentConfig
 from hk_bringup.results import columns, read_trace
+from hk_bringup.sweep import Sweep, Task, run_sweep, tasks_of
 from hk_common.files import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -53,7 +52,9 @@ def parse_args(argv=None):
     ap.add_argument("--paradigms", nargs="+", default=["h", "p", "m"], choices=["h", "p", "m"])
     ap.add_argument("--seeds", nargs="+", type=int, help="seeds (default 1..--runs)")
     ap.add_argument("--runs", type=int, default=10, help="runs per paradigm when --seeds is not given")
-    ap.add_argument("--jobs", type=int, default=mp.cpu_count(), help="runs in parallel (default: all cores)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count(), help="dask workers of the local cluster (default: "
+                    "one per core)")
+    ap.add_argument("--scheduler", help="run on this dask scheduler (tcp://HOST:8786) instead of a local cluster")
     ap.add_argument("--quick", action="store_true", help="short schedule, one seed unless --seeds is given")
     ap.add_argument("--graph", action="store_true", help="run every run through the ROS 2 graph")
     ap.add_argument("--obstacles", action="store_true", help="the variant with the four obstacle boxes of the "
@@ -66,72 +67,24 @@ def parse_args(argv=None):
     return args
 
 
+def sweep(args) -> Sweep:
+    """The reproduction as a sweep: the paper's paradigms x seeds, each paradigm's own parameters file."""
+    changes = {"sim": {"obstacles_on": True}} if args.obstacles else {}
+    if args.quick:
+        changes = {"task": QUICK["task"], "sim": {**changes.get("sim", {}), **QUICK["sim"]}}
+    files = {p: args.config_dir / ("paper.yaml" if p == "p" else f"paper_{p}.yaml") for p in args.paradigms}
+    return Sweep(args.out, tasks_of([], args.paradigms, args.seeds), files, changes, graph=args.graph)
+
+
 def experiment(args, paradigm: str, seed: int) -> ExperimentConfig:
-    cfg = load_experiment(args.config_dir / ("paper.yaml" if paradigm == "p" else f"paper_{paradigm}.yaml"),
-                          seed=seed)
-    if args.obstacles:
-        cfg = cfg.with_changes(sim={"obstacles_on": True})
-    return cfg.with_changes(**QUICK) if args.quick else cfg
-
-
-def fingerprint(cfg: ExperimentConfig) -> str:
-    return hashlib.sha256(yaml.safe_dump(cfg.to_params(), sort_keys=True).encode()).hexdigest()[:16]
-
-
-def finished(run_dir: Path, cfg: ExperimentConfig) -> dict | None:
-    try:
-        summary = json.loads((run_dir / "summary.json").read_text())
-    except (OSError, json.JSONDecodeError):
-        return None
-    ok = summary.get("complete") and summary.get("fingerprint") == fingerprint(cfg)
-    return summary if ok else None
-
-
-def run_one(job) -> dict:
-    """One run, in a worker process; its result files appear complete or not at all."""
-    args, paradigm, seed = job
-    cfg = experiment(args, paradigm, seed)
-    run_dir = args.out / "runs" / f"{paradigm}_s{seed}"
-    if args.graph:
-        run_dir.mkdir(parents=True, exist_ok=True)
-        cfg.dump(run_dir / "experiment.yaml")
-        proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--quiet",
-                               "--config", str(run_dir / "experiment.yaml"), "--run-dir", str(run_dir)],
-                              capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"graph run {paradigm} seed {seed} failed: {proc.stderr.strip()}")
-        summary = json.loads((run_dir / "summary.json").read_text())
-    else:
-        summary = run_batch(cfg, run_dir)
-    summary["fingerprint"] = fingerprint(cfg)
-    write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
-    return summary
+    return sweep(args).config(Task((), paradigm, seed))
 
 
 def run_all(args) -> list[dict]:
-    jobs, results = [], []
-    for paradigm in args.paradigms:
-        for seed in args.seeds:
-            cfg = experiment(args, paradigm, seed)
-            done = finished(args.out / "runs" / f"{paradigm}_s{seed}", cfg)
-            if done:
-                results.append(done)
-            else:
-                jobs.append((args, paradigm, seed))
-    total = len(jobs) + len(results)
-    print(f"{total} runs: {len(results)} already done, {len(jobs)} to run on {args.jobs} worker(s)", flush=True)
-    t0 = time.perf_counter()
-    if jobs:
-        with mp.get_context("spawn").Pool(max(1, min(args.jobs, len(jobs)))) as pool:
-            for k, summary in enumerate(pool.imap_unordered(run_one, jobs), 1):
-                results.append(summary)
-                elapsed = time.perf_counter() - t0
-                left = elapsed / k * (len(jobs) - k)
-                print(f"  {k}/{len(jobs)} runs done ({summary['paradigm']} seed {summary['seed']}: "
-                      f"{summary['goals_normal']} / {summary['goals_defect']} goals), "
-                      f"{summary['simulated_s'] / 60:.0f} min simulated each, {elapsed:.0f} s elapsed, "
-                      f"about {left:.0f} s left", flush=True)
-    return sorted(results, key=lambda s: ("hpm".index(s["paradigm"]), s["seed"]))
+    outcome = run_sweep(sweep(args), args.scheduler, args.jobs, progress=lambda line: print(line, flush=True))
+    if outcome.failed:
+        raise RuntimeError("; ".join(f"{t.describe()}: {err}" for t, err in outcome.failed.items()))
+    return sorted(outcome.rows.values(), key=lambda s: ("hpm".index(s["paradigm"]), s["seed"]))
 
 
 def write_table(path: Path, results: list[dict]) -> None:

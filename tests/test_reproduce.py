@@ -48,7 +48,7 @@ def test_a_rerun_resumes_and_repeats_nothing(quick):
     (out / "runs" / "m_s1" / "summary.json").unlink()          # as if m had been interrupted
     proc = reproduce(out, "--jobs", "1")
     assert proc.returncode == 0, proc.stderr
-    assert "2 already done, 1 to run" in proc.stdout
+    assert "2 already done, 0 with a bad configuration, 1 to run" in proc.stdout
     after = {p: p.stat().st_mtime_ns for p in (out / "runs").glob("*/summary.json")}
     for path, t in before.items():
         if "m_s1" not in str(path):

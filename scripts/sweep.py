@@ -1,0 +1,140 @@
+#!/usr/bin/env python3
+"""A sweep on dask.distributed: every combination of the grid's values x paradigms x seeds, one run each.
+
+    python scripts/sweep.py config/paper.yaml --grid h1.eps=0.05,0.1,0.2 --seeds 1-10 [--paradigms p,h,m]
+                            [--graph] [--scheduler tcp://HOST:8786] [--workers N] [--out DIR]
+
+A grid key is ``section.name`` (sections sim, task, h1, prepost, h2) or a name that only one section has; the
+values are read as YAML. Without --scheduler a LocalCluster with one worker per core runs the tasks and is stopped
+at the end. Each task writes DIR/runs/<task>/ (the run directory, its summary.json the task's row); at the end
+DIR/results.csv (a row per task), DIR/goals.png (goals against each swept value, per paradigm, mean and spread
+over the seeds) and DIR/report.md (the best setting). Rerunning the same command skips the finished tasks;
+Ctrl-C leaves every finished row whole. Exit status: 0 every task done, 1 some failed (listed), 2 a bad command.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hk_bringup.params import load_experiment
+from hk_bringup.sweep import Sweep, Task, grid_key, parse_grid, parse_seeds, run_sweep, tasks_of
+from hk_common.config import ConfigError
+from hk_common.files import write_atomic
+from hk_common.paradigms import PARADIGMS
+
+ROW = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect", "collisions_normal",
+       "collisions_defect", "wall_s")
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("config", type=Path, help="the parameters file every task starts from")
+    ap.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...", help="a swept key (repeatable)")
+    ap.add_argument("--seeds", default="1-10", help="seeds, e.g. 1-10 or 1,3,5 (default 1-10)")
+    ap.add_argument("--paradigms", default=None, help="comma-separated (default: the config's own)")
+    ap.add_argument("--graph", action="store_true", help="every run through the ROS 2 graph")
+    ap.add_argument("--scheduler", help="address of a running dask scheduler (default: a LocalCluster here)")
+    ap.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core)")
+    ap.add_argument("--out", type=Path, default=Path("runs/sweep"))
+    return ap.parse_args(argv)
+
+
+def build(args) -> tuple[Sweep, list[tuple[str, list]]]:
+    """The sweep the command describes; ValueError or ConfigError (naming the key) before anything runs."""
+    base = load_experiment(args.config)
+    grid = [parse_grid(g) for g in args.grid]
+    for key, _ in grid:
+        grid_key(base, key)
+    paradigms = args.paradigms.split(",") if args.paradigms else [base.paradigm]
+    for p in paradigms:
+        if p not in PARADIGMS:
+            raise ConfigError(f"--paradigms: {p!r} is not one of {', '.join(PARADIGMS)}")
+    tasks = tasks_of(grid, paradigms, parse_seeds(args.seeds))
+    return Sweep(args.out, tasks, {"*": args.config}, graph=args.graph), grid
+
+
+def write_results(path: Path, sweep: Sweep, grid, rows: dict[Task, dict]) -> None:
+    text = io.StringIO()
+    out = csv.writer(text, lineterminator="\n")
+    out.writerow([*(k for k, _ in grid), *ROW])
+    out.writerows([*(v for _, v in task.values), *(rows[task][c] for c in ROW)] for task in sweep.tasks
+                  if task in rows)
+    write_atomic(path, text.getvalue())
+
+
+def figure(path: Path, sweep: Sweep, grid, rows: dict[Task, dict]) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    keys = [k for k, _ in grid] or ["(no grid)"]
+    fig, axes = plt.subplots(1, len(keys), figsize=(5 * len(keys), 3.8), squeeze=False)
+    paradigms = sorted({t.paradigm for t in sweep.tasks})
+    for ax, key in zip(axes[0], keys):
+        values = [v for k, vs in grid for v in vs if k == key] or [None]
+        for p, offset in zip(paradigms, np.linspace(-0.15, 0.15, len(paradigms))):
+            for case, marker in (("goals_normal", "o"), ("goals_defect", "s")):
+                goals = [[rows[t][case] for t in rows if t.paradigm == p and dict(t.values).get(key) == v]
+                         for v in values]
+                mean = [np.mean(g) if g else np.nan for g in goals]
+                std = [np.std(g) if g else np.nan for g in goals]
+                ax.errorbar(np.arange(len(values)) + offset, mean, yerr=std, marker=marker, capsize=3,
+                            label=f"{p}, {'normal' if case == 'goals_normal' else 'defective'} test")
+        ax.set_xticks(range(len(values)), [str(v) for v in values])
+        ax.set_xlabel(key)
+        ax.set_ylabel("goals in the test (mean, sd over seeds)")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    tmp = path.with_suffix(".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(path)
+
+
+def report(path: Path, args, sweep: Sweep, grid, outcome) -> None:
+    settings: dict[tuple, list] = {}
+    for task, row in outcome.rows.items():
+        settings.setdefault((task.paradigm, task.values), []).append(row["goals_normal"] + row["goals_defect"])
+    ranked = sorted(settings.items(), key=lambda kv: -np.mean(kv[1]))
+    lines = [f"# Sweep of {args.config}", "",
+             f"{len(sweep.tasks)} tasks ({len(outcome.rows)} done, {len(outcome.failed)} failed), "
+             f"{outcome.ran} run now in {outcome.wall_s:.0f} s.", "",
+             "| paradigm | setting | seeds | goals, normal + defective test (mean +- sd) |", "|---|---|---|---|"]
+    for (p, values), goals in ranked:
+        setting = ", ".join(f"{k} = {v}" for k, v in values) or "(the config's own)"
+        lines.append(f"| {p} | {setting} | {len(goals)} | {np.mean(goals):.1f} +- {np.std(goals):.1f} |")
+    if ranked:
+        (p, values), goals = ranked[0]
+        lines += ["", f"Best: paradigm {p}, {', '.join(f'{k} = {v}' for k, v in values) or 'the config as it is'}:"
+                      f" {np.mean(goals):.1f} goals over both tests."]
+    if outcome.failed:
+        lines += ["", "Failed:", *(f"- {t.describe()}: {err}" for t, err in outcome.failed.items())]
+    write_atomic(path, "\n".join(lines) + "\n")
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        sweep, grid = build(args)
+    except (ValueError, ConfigError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        outcome = run_sweep(sweep, args.scheduler, args.workers)
+    except KeyboardInterrupt:
+        print("interrupted: the finished tasks' rows are kept; rerun the same command to go on", file=sys.stderr)
+        return 130
+    write_results(args.out / "results.csv", sweep, grid, outcome.rows)
+    figure(args.out / "goals.png", sweep, grid, outcome.rows)
+    report(args.out / "report.md", args, sweep, grid, outcome)
+    print(f"results: {args.out / 'results.csv'}, {args.out / 'goals.png'}, {args.out / 'report.md'}")
+    return 1 if outcome.failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

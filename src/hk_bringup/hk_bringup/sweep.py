@@ -1,0 +1,229 @@
+"""Many runs on dask.distributed: sweeps of seeds x paradigms x parameter values, and the reproduction. Imports no
+rclpy (a graph run is a subprocess of its task).
+
+A task is one run: a configuration (the base parameters file with one setting of the swept keys, a paradigm and a
+seed), done by the batch runner or through the ROS 2 graph. It writes its run directory, whose summary.json (with
+the configuration's fingerprint) is the task's row; a rerun skips every task whose summary is complete for the
+same fingerprint, and since every file is written whole or not at all (write_atomic), an interrupted sweep
+leaves finished rows and no half-written one.
+
+The engine is a dask.distributed Client: by default on a LocalCluster of one single-threaded worker process per
+core, started and stopped here; or on the user's cluster (``scheduler="tcp://HOST:8786"``). A worker that dies
+mid-task costs that task a retry (``RETRIES``), a task that fails is reported with its settings and the others go
+on.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from hk_common.config import ConfigError, specs
+from hk_common.files import write_atomic
+
+from .params import ExperimentConfig, load_experiment
+
+RETRIES = 2                 # a task whose worker died is run again up to this many times
+SECTIONS = ("sim", "task", "h1", "prepost", "h2")
+# What a paradigm needs beyond its name when a sweep sets it on another paradigm's file: the paper's m is the
+# manual steering, the greedy choice under the prior (config/paper_m.yaml).
+PARADIGM_SETTINGS = {"m": {"h2": {"learning": False}}}
+
+
+def fingerprint(cfg: ExperimentConfig) -> str:
+    """What identifies a run's configuration (the same for the same complete parameters)."""
+    return hashlib.sha256(yaml.safe_dump(cfg.to_params(), sort_keys=True).encode()).hexdigest()[:16]
+
+
+# -- the grid ----------------------------------------------------------------------------------------------------
+def grid_key(cfg: ExperimentConfig, key: str) -> tuple[str, str]:
+    """(section, name) of a grid key: ``section.name`` (sim, task, h1, prepost, h2) or a name only one section
+    has. ConfigError naming the key if the configuration does not know it."""
+    owners = {s: {f.name for f in specs(type(getattr(cfg, s)))} for s in SECTIONS}
+    section, _, name = key.rpartition(".")
+    if section:
+        if section not in owners or name not in owners[section]:
+            raise ConfigError(f"grid key {key!r}: the configuration has no {name!r} in {section!r} "
+                              f"(sections: {', '.join(SECTIONS)})")
+        return section, name
+    found = [s for s in SECTIONS if name in owners[s]]
+    if not found:
+        raise ConfigError(f"grid key {key!r}: no section of the configuration has it (e.g. h1.eps, "
+                          f"h2.learning_rate, sim.wheel_speed)")
+    if len(found) > 1:
+        raise ConfigError(f"grid key {key!r} is in {', '.join(found)}: write it as section.{key}")
+    return found[0], name
+
+
+def parse_grid(text: str) -> tuple[str, list]:
+    """'KEY=V1,V2,...' as (KEY, [values]); each value read as YAML (1e-2, 0.5, true, text)."""
+    key, sep, values = text.partition("=")
+    if not sep or not key or not values:
+        raise ValueError(f"--grid {text!r}: write KEY=V1,V2,... (e.g. h1.eps=0.05,0.1)")
+    return key.strip(), [yaml.safe_load(v) for v in values.split(",")]
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'1-10', '1,3,5' or '1-3,7'."""
+    out = []
+    for part in filter(None, text.split(",")):
+        a, sep, b = part.partition("-")
+        try:
+            out.extend(range(int(a), int(b) + 1) if sep else [int(a)])
+        except ValueError:
+            raise ValueError(f"--seeds {text!r}: write e.g. 1-10 or 1,3,5") from None
+    if not out:
+        raise ValueError("--seeds: no seed given")
+    return out
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run of a sweep: the swept keys' values, a paradigm, a seed."""
+    values: tuple[tuple[str, object], ...]        # (grid key, value) pairs, in the grid's order
+    paradigm: str
+    seed: int
+
+    @property
+    def name(self) -> str:
+        swept = "_".join(f"{k.rpartition('.')[2]}{v}" for k, v in self.values)
+        return f"{self.paradigm}_s{self.seed}" + (f"_{swept}" if swept else "")
+
+    def describe(self) -> str:
+        return ", ".join([f"paradigm {self.paradigm}", f"seed {self.seed}",
+                          *(f"{k} = {v}" for k, v in self.values)])
+
+
+@dataclass
+class Sweep:
+    """The tasks of a sweep and how each is configured and run: the parameters file of the task's paradigm in
+    ``files`` (or the one under "*"), with the task's paradigm and seed, PARADIGM_SETTINGS, ``changes`` (section ->
+    keys, for every task: e.g. a short schedule) and the task's grid values."""
+    out: Path
+    tasks: list[Task]
+    files: dict[str, Path]
+    changes: dict = field(default_factory=dict)
+    graph: bool = False
+
+    def config(self, task: Task) -> ExperimentConfig:
+        """The task's configuration; ConfigError for a bad value."""
+        cfg = load_experiment(self.files.get(task.paradigm, self.files.get("*")), seed=task.seed,
+                              paradigm=task.paradigm)
+        sections = {s: dict(v) for s, v in self.changes.items()}
+        for section, keys in PARADIGM_SETTINGS.get(task.paradigm, {}).items():
+            sections.setdefault(section, {}).update(keys)
+        for key, value in task.values:
+            section, name = grid_key(cfg, key)
+            sections.setdefault(section, {})[name] = value
+        return cfg.with_changes(**sections) if sections else cfg
+
+    def run_dir(self, task: Task) -> Path:
+        return self.out / "runs" / task.name
+
+    def finished(self, task: Task) -> dict | None:
+        """The task's row if its run is complete for its configuration as it is now."""
+        try:
+            summary = json.loads((self.run_dir(task) / "summary.json").read_text())
+            ok = summary.get("complete") and summary.get("fingerprint") == fingerprint(self.config(task))
+        except (OSError, json.JSONDecodeError, ConfigError):
+            return None
+        return summary if ok else None
+
+
+def run_task(sweep: Sweep, task: Task) -> dict:
+    """One task, in a worker: run it, write its summary (the row) last and whole; return the row."""
+    from .batch import run_batch
+    cfg = sweep.config(task)
+    run_dir = sweep.run_dir(task)
+    if sweep.graph:
+        run_dir.mkdir(parents=True, exist_ok=True)
+        cfg.dump(run_dir / "experiment.yaml")
+        proc = subprocess.run([sys.executable, str(Path(__file__).resolve().parents[3] / "scripts" / "run_graph.py"),
+                               "--quiet", "--config", str(run_dir / "experiment.yaml"), "--run-dir", str(run_dir)],
+                              capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"graph run failed: {proc.stderr.strip()[-500:]}")
+        summary = json.loads((run_dir / "summary.json").read_text())
+    else:
+        summary = run_batch(cfg, run_dir)
+    summary["fingerprint"] = fingerprint(cfg)
+    summary["swept"] = dict(task.values)
+    write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
+    return summary
+
+
+@dataclass
+class Outcome:
+    rows: dict[Task, dict]                 # every finished task's row, those of earlier runs included
+    failed: dict[Task, str]                # task -> its error
+    wall_s: float
+    ran: int
+
+
+def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = None,
+              progress: Callable[[str], None] = print) -> Outcome:
+    """Run the tasks that are not finished yet on dask.distributed; every configuration is checked first, so that
+    a bad one fails its task without starting it."""
+    from dask.distributed import Client, LocalCluster, as_completed
+    rows = {t: row for t in sweep.tasks if (row := sweep.finished(t)) is not None}
+    todo = [t for t in sweep.tasks if t not in rows]
+    failed: dict[Task, str] = {}
+    for t in todo:
+        try:
+            sweep.config(t)
+        except ConfigError as err:
+            failed[t] = str(err)
+    todo = [t for t in todo if t not in failed]
+    t0 = time.perf_counter()
+    progress(f"{len(sweep.tasks)} tasks: {len(rows)} already done, {len(failed)} with a bad configuration, "
+             f"{len(todo)} to run")
+    for t, err in failed.items():
+        progress(f"  failed: {t.describe()}: {err}")
+    if not todo:
+        return Outcome(rows, failed, 0.0, 0)
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                               dashboard_address="127.0.0.1:0", silence_logs=40)
+    client = Client(scheduler or cluster)
+    try:
+        progress(f"dask: {len(client.scheduler_info(n_workers=-1)['workers'])} worker(s), dashboard "
+                 f"{client.dashboard_link}")
+        futures = {client.submit(run_task, sweep, t, key=f"run-{t.name}-{sweep.out.name}", retries=RETRIES,
+                                 pure=False): t for t in todo}
+        done = 0
+        for future in as_completed(futures):
+            task = futures[future]
+            if future.status == "finished":
+                rows[task] = future.result()
+                done += 1
+            else:
+                failed[task] = f"{type(future.exception()).__name__}: {future.exception()}"
+                progress(f"  failed: {task.describe()}: {failed[task]}")
+            finished = done + len([t for t in failed if t in futures])
+            elapsed = time.perf_counter() - t0
+            progress(f"  [{finished}/{len(todo)}] {done} done, {finished - done} failed, "
+                     f"{elapsed:.0f} s elapsed, ETA {elapsed / finished * (len(todo) - finished):.0f} s"
+                     + (f" ({task.describe()}: {rows[task]['goals_normal']} / {rows[task]['goals_defect']} goals)"
+                        if task in rows else ""))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return Outcome(rows, failed, time.perf_counter() - t0, len(todo))
+
+
+def tasks_of(grid: Iterable[tuple[str, list]], paradigms: Iterable[str], seeds: Iterable[int]) -> list[Task]:
+    """Every combination of the grid's values, each paradigm and seed."""
+    settings: list[tuple] = [()]
+    for key, values in grid:
+        settings = [s + ((key, v),) for s in settings for v in values]
+    return [Task(s, p, seed) for s in settings for p in paradigms for seed in seeds]
