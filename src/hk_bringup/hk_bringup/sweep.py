@@ -172,6 +172,7 @@ def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = 
               progress: Callable[[str], None] = print) -> Outcome:
     """Run the tasks that are not finished yet on dask.distributed; every configuration is checked first, so that
     a bad one fails its task without starting it."""
+    import dask
     from dask.distributed import Client, LocalCluster, as_completed
     rows = {t: row for t in sweep.tasks if (row := sweep.finished(t)) is not None}
     todo = [t for t in sweep.tasks if t not in rows]
@@ -191,8 +192,11 @@ def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = 
         return Outcome(rows, failed, 0.0, 0)
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
-                               dashboard_address="127.0.0.1:0", silence_logs=40)
+        # Without the workers' statistical profiler: sampling the task's stack every 10 ms takes the GIL from a
+        # run that needs all of it (the 30-run reproduction: 6 % slower than a process pool with it).
+        with dask.config.set({"distributed.worker.profile.enabled": False}):
+            cluster = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                                   dashboard_address="127.0.0.1:0", silence_logs=40)
     client = Client(scheduler or cluster)
     try:
         progress(f"dask: {len(client.scheduler_info(n_workers=-1)['workers'])} worker(s), dashboard "
