@@ -121,3 +121,24 @@ def test_a_bad_value_fails_its_tasks_with_their_settings_and_the_rest_go_on(tmp_
     assert "failed: paradigm p, seed 1, h1.eps = -1" in proc.stdout
     assert len((out / "results.csv").read_text().splitlines()) == 2
     assert "h1.eps = -1" in (out / "report.md").read_text()
+
+
+def test_ctrl_c_keeps_every_finished_row_whole_and_a_rerun_completes(tmp_path):
+    config = short_config(tmp_path, end=100.0)
+    out = tmp_path / "sweep"
+    args = ["--seeds", "1-4", "--workers", "1"]
+    proc = subprocess.Popen([sys.executable, str(SWEEP), str(config), "--out", str(out), *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(out.glob("runs/*/summary.json")) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "rerun the same command" in err
+    rows = list(out.glob("runs/*/summary.json"))
+    assert 1 <= len(rows) < 4
+    for row in rows:
+        assert json.loads(row.read_text())["complete"]                   # whole, never half-written
+    again = sweep_cmd(config, out, *args)
+    assert again.returncode == 0 and f"{len(rows)} already done" in again.stdout
+    assert len((out / "results.csv").read_text().splitlines()) == 5
