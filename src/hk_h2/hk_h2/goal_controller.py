@@ -61,7 +61,7 @@ class GoalController:
         self.reward = 0.0
         self.rate, self.explore = 0.0, 0.0
         self.last_step = -1
-        self.b_rule = np.ones(len(motors))
+        self.b_held = np.ones(len(motors))          # s, c: the b chosen on the last tick
         self.policy = None
         if self.kind.policy == "learned":
             self.policy = LinearPolicy.load(cfg.policy_in or SHIPPED_POLICY)
@@ -89,14 +89,14 @@ class GoalController:
             motors = np.zeros(len(self.motors)) if self.action is None else self.motor_actions[self.action]
             return Decision(None, motors.copy(), tick)
         if self.kind.policy in ("steering_rule", "learned"):
-            return Decision(self.b_rule.copy(), None, tick)
+            return Decision(self.b_held.copy(), None, tick)
         b = np.ones(len(self.motors)) if self.action is None else self.b_actions[self.action]
         return Decision(b.copy(), None, tick)
 
     def _tick(self, step: int, pose, wheel) -> None:
         cfg = self.cfg
         if self.policy is not None:
-            self.b_rule = side_b(self.policy.act(observation(pose, wheel, self.goals[self.active])), self.motors)
+            self.b_held = side_b(self.policy.act(observation(pose, wheel, self.goals[self.active])), self.motors)
             return
         wheel0 = wheel[0]
         if cfg.learning and self.kind.policy == "q_learning":
@@ -113,7 +113,7 @@ class GoalController:
         self.state, self.reward = int(states[active]), rewards[active]
         self.old_alpha = self.alpha.copy()
         if self.kind.policy == "steering_rule":
-            self.b_rule = steering_b(self.alpha[active], cfg.steering_min_b, cfg.steering_full_angle, self.motors)
+            self.b_held = steering_b(self.alpha[active], cfg.steering_min_b, cfg.steering_full_angle, self.motors)
             return
         if self.old_state is not None:
             for table, s_old, s, r in zip(self.tables, self.old_state, states, rewards):
@@ -130,10 +130,8 @@ class GoalController:
 
 def steering_b(alpha: float, min_b: float, full_angle: float, motors) -> np.ndarray:
     """b of the steering rule: the motors on the goal's side (alpha < 0: left) slowed in proportion to |alpha|."""
-    b = np.ones(len(motors))
-    left, right = sides(motors)
-    b[left if alpha < 0 else right] = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
-    return b
+    slowed = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
+    return side_b((slowed, 1.0) if alpha < 0 else (1.0, slowed), motors)
 
 
 def side_b(b_sides, motors) -> np.ndarray:
