@@ -142,3 +142,16 @@ def test_ctrl_c_keeps_every_finished_row_whole_and_a_rerun_completes(tmp_path):
     again = sweep_cmd(config, out, *args)
     assert again.returncode == 0 and f"{len(rows)} already done" in again.stdout
     assert len((out / "results.csv").read_text().splitlines()) == 5
+
+
+def test_a_task_that_fails_while_running_is_counted_and_the_rest_go_on(tmp_path, cluster):
+    """A run that cannot write its run directory (a file stands in its place) fails at run time, on the worker."""
+    sweep = Sweep(tmp_path / "sweep", tasks_of([], ["p"], [1, 2]), {"*": short_config(tmp_path)})
+    blocked = sweep.run_dir(sweep.tasks[0])
+    blocked.parent.mkdir(parents=True)
+    blocked.write_text("not a directory")
+    lines = []
+    outcome = run_sweep(sweep, cluster.scheduler_address, progress=lines.append)
+    assert list(outcome.failed) == [sweep.tasks[0]] and list(outcome.rows) == [sweep.tasks[1]]
+    assert any("failed: paradigm p, seed 1" in line for line in lines)
+    assert any(line.startswith("  [2/2] 1 done, 1 failed") for line in lines), lines

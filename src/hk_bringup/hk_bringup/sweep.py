@@ -204,7 +204,7 @@ def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = 
         futures = {client.submit(run_task, sweep, t, key=f"run-{t.name}-{sweep.out.name}", retries=RETRIES,
                                  pure=False): t for t in todo}
         done = 0
-        for future in as_completed(futures):
+        for finished, future in enumerate(as_completed(futures), 1):
             task = futures[future]
             if future.status == "finished":
                 rows[task] = future.result()
@@ -212,7 +212,6 @@ def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = 
             else:
                 failed[task] = f"{type(future.exception()).__name__}: {future.exception()}"
                 progress(f"  failed: {task.describe()}: {failed[task]}")
-            finished = done + len([t for t in failed if t in futures])
             elapsed = time.perf_counter() - t0
             progress(f"  [{finished}/{len(todo)}] {done} done, {finished - done} failed, "
                      f"{elapsed:.0f} s elapsed, ETA {elapsed / finished * (len(todo) - finished):.0f} s"
