@@ -3,6 +3,7 @@ import pytest
 
 from graph_helpers import TOPICS
 from hk_bringup.readiness import GraphView, parse_wait_for, problems
+from hk_bringup.recorder import CLOCK, count_clock, recorded_through
 
 NODES = {"hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"}
 READERS = {"wheel_velocities": ["hk_pre", "hk_h2"], "pose": ["hk_h2"], "task": ["hk_h2"], "sensors_c": ["hk_h1"],
@@ -58,6 +59,25 @@ def test_missing_nodes_readers_and_recorder_matches_are_named():
     assert problems(v, NODES, "p", TOPICS) == [
         "node hk_h1", "node hk_h2", "node hk_post", "node hk_pre", "the service hk_sim/start",
         "a reader of sensors_c", "the recorder's match of pose (0 of 1 publishers)"]
+
+
+def test_the_clock_is_waited_for_at_the_start_and_at_the_end():
+    # The simulator's /clock is recorded too: its first message must not be lost, and the last one may arrive
+    # after the last step's other topics (DDS keeps no order across topics).
+    v = view()
+    v.publishers[CLOCK] = ["hk_sim"]
+    assert problems(v, NODES, "p", TOPICS) == ["the recorder's match of /clock (0 of 1 publishers)"]
+    v.recorder_matched[CLOCK] = 1
+    assert problems(v, NODES, "p", TOPICS) == []
+    last_steps = {t: 399 for t in TOPICS}
+    for _ in range(399):
+        last_steps[CLOCK] = count_clock(last_steps)
+    published = set(TOPICS) | {CLOCK}
+    assert last_steps[CLOCK] == 398 and recorded_through(last_steps, published) == 398
+    last_steps[CLOCK] = count_clock(last_steps)
+    assert recorded_through(last_steps, published) == 399
+    last_steps["h1_state"] = 300                       # periodic: not waited for
+    assert recorded_through(last_steps, published) == 399
 
 
 def test_paradigm_m_needs_only_the_nodes_it_runs():

@@ -50,7 +50,7 @@ class RecorderNode(Node):
 
     def report(self) -> None:
         values = {"last_steps": ",".join(f"{t}={s}" for t, s in self.recorder.last_step.items()),
-                  "matched": ",".join(f"{t}={self.recorder.matched_publishers(t)}" for t in self.topics),
+                  "matched": ",".join(f"{t}={self.recorder.matched_publishers(t)}" for t in self.recorder.topic_index),
                   "task": ",".join(repr(v) for v in self.task)}
         status = DiagnosticStatus(name=self.get_fully_qualified_name(), hardware_id="hk", message="recording",
                                   values=[KeyValue(key=k, value=v) for k, v in values.items()])

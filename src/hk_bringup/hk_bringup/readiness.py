@@ -6,7 +6,7 @@ In lock-step the first message of a run is sent once, to the subscribers its pub
 that is lost stalls the run. So the graph starts only when
 - every node of the graph description is discovered, and the simulator's start service answers;
 - every topic of the paradigm's data flow has a publisher and a reader besides the recorder;
-- the recorder has matched every publisher of every topic (so the bag misses nothing);
+- the recorder has matched every publisher of every topic and of /clock (so the bag misses nothing);
 - every node that sends /diagnostics (the project's nodes do) reports each of its outputs matched to every
   subscription the graph shows on it: for those publishers the match is known, not assumed;
 - each ``wait_for`` pattern has its count of outside subscribers (observers of the user's) on every topic it
@@ -29,7 +29,7 @@ SETTLE_S = 0.5          # s the graph must look ready before the start: far abov
 class GraphView:
     """What one participant sees of the graph, topics relative to the graph's namespace."""
     nodes: set[str]                                              # node names in the namespace
-    publishers: dict[str, list[str]] = field(default_factory=dict)    # topic -> names of its publishing nodes
+    publishers: dict[str, list[str]] = field(default_factory=dict)    # topic (or /clock) -> publishing nodes
     subscribers: dict[str, list[str]] = field(default_factory=dict)   # topic -> names of its subscribing nodes
     recorder_matched: dict[str, int] = field(default_factory=dict)    # topic -> publishers the recorder matched
     reports: dict[str, dict[str, str]] = field(default_factory=dict)  # node -> its latest /diagnostics values
@@ -77,8 +77,8 @@ def problems(view: GraphView, nodes: set[str], paradigm: str, topics, wait_for=(
             out.append(f"a publisher of {t}")
         if not [n for n in view.subscribers.get(t, []) if n != RECORDER]:
             out.append(f"a reader of {t}")
-    for t in topics:
-        pubs, matched = len(view.publishers.get(t, [])), view.recorder_matched.get(t, 0)
+    for t, names in view.publishers.items():          # the contract's topics and /clock
+        pubs, matched = len(names), view.recorder_matched.get(t, 0)
         if matched < pubs:
             out.append(f"the recorder's match of {t} ({matched} of {pubs} publishers)")
     for n in sorted(view.diagnostics & nodes):

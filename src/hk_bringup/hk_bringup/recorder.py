@@ -10,6 +10,7 @@ from pathlib import Path
 from .readiness import pairs
 
 TRACE_TOPICS = ("pose", "wheel_velocities", "task", "motor_commands", "b")   # what the trajectory needs
+CLOCK = "/clock"        # recorded beside the graph's topics; its key in last_step and the readiness view
 
 
 class Recorder:
@@ -31,7 +32,7 @@ class Recorder:
         self.malformed = 0
         self.last_step: dict[str, int] = {}
         types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
-        types["/clock"] = "rosgraph_msgs/msg/Clock"
+        types[CLOCK] = "rosgraph_msgs/msg/Clock"
         self.bag = BagWriter(bag_dir, types)
         self.subs = []
         self.topic_index = {name: i for i, name in enumerate(topics)}
@@ -49,11 +50,15 @@ class Recorder:
                 if topic in TRACE_TOPICS:
                     on_message(topic, message)
             self.subs.append(raw_subscription(node, Float64MultiArray, full, callback, LOCKSTEP_QOS))
-        self.subs.append(raw_subscription(node, Clock, "/clock", lambda raw: self.bag.write("/clock", raw),
-                                          LOCKSTEP_QOS))
+        self.topic_index[CLOCK] = len(self.subs)
+        self.subs.append(raw_subscription(node, Clock, CLOCK, self.on_clock, LOCKSTEP_QOS))
+
+    def on_clock(self, raw: bytes) -> None:
+        self.bag.write(CLOCK, raw)
+        self.last_step[CLOCK] = count_clock(self.last_step)
 
     def matched_publishers(self, topic: str) -> int:
-        """How many publishers of ``topic`` (relative name) this recorder's subscription has matched."""
+        """How many publishers of ``topic`` (relative name, or CLOCK) this recorder's subscription has matched."""
         return self.subs[self.topic_index[topic]].get_publisher_count()
 
     def close(self) -> None:
@@ -69,6 +74,13 @@ def decoded(topic: str, layout, raw: bytes) -> list[float] | None:
     except (BadMessage, CdrError):
         return None
     return [step, *values]
+
+
+def count_clock(last_steps: dict[str, int]) -> int:
+    """The step of one more /clock message. A clock carries a time, not a step; in lock-step the simulator sends
+    one per step from step 0 (reliable, in order), so the count is the step. It matters because the last clock
+    may arrive after the last step's other topics: the run is recorded through a step only with its clock."""
+    return last_steps.get(CLOCK, -1) + 1
 
 
 def recorded_through(last_steps: dict[str, int], published: set[str]) -> int:

@@ -36,7 +36,7 @@ from .graph import load_graph, node_args
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
-from .recorder import TRACE_TOPICS, Recorder, decoded, parse_report, recorded_through
+from .recorder import CLOCK, TRACE_TOPICS, Recorder, count_clock, decoded, parse_report, recorded_through
 from .results import summarize, trace_columns, trace_row, write_run_dir
 
 TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries of a task message
@@ -176,8 +176,8 @@ class Supervisor:
         view = GraphView(nodes={n for n, space in node.get_node_names_and_namespaces() if space == ns},
                          reports=self.reports, start_ready=client.service_is_ready())
         matched = parse_report(self.reports.get(RECORDER, {}))[1]
-        for t in self.topics:
-            full = f"{ns}/{t}"
+        for t in [*self.topics, CLOCK]:
+            full = CLOCK if t == CLOCK else f"{ns}/{t}"
             view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)]
             view.subscribers[t] = [i.node_name for i in node.get_subscriptions_info_by_topic(full)]
             view.recorder_matched[t] = (self.recorder.matched_publishers(t) if self.recorder
@@ -218,7 +218,7 @@ class Supervisor:
             if now > deadline:
                 raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
                                  f"for: {'; '.join(missing) or 'the graph to settle'}")
-        self.published = {t for t in self.topics if view.publishers[t]}
+        self.published = {t for t, names in view.publishers.items() if names}
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -295,6 +295,8 @@ class Supervisor:
         last_steps: dict[str, int] = {}
         prefix = f"{self.namespace}/"
         for full, _, raw in messages:
+            if full == CLOCK:
+                last_steps[CLOCK] = count_clock(last_steps)
             topic = full[len(prefix):] if full.startswith(prefix) else None
             message = decoded(topic, self.topics[topic], raw) if topic in self.topics else None
             if message is None:
