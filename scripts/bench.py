@@ -258,6 +258,81 @@ def graph(args) -> dict:
     return out
 
 
+def _watch(port: int, proc, stop, seen: list) -> None:
+    """A Foxglove client subscribed to every channel, receiving until ``stop`` is set; ``seen`` gets the
+    simulated time (ns) of the first message received."""
+    from hk_view.client import Client, wait_listening
+    wait_listening(port, proc)
+    client = Client(port)
+    client.wait_channels(13)
+    client.subscribe_all()
+    while not stop.is_set():
+        client.receive(0.2)
+        if client.messages and not seen:
+            seen.append(client.messages[0][1])
+        client.messages.clear()
+    client.close()
+
+
+@bench
+def viewer(args) -> dict:
+    """Lock-step control steps per second of the graph with the live view (run_graph.py --foxglove) serving a
+    client in this process that subscribes to every channel, and with the viewer up but no client, against the
+    same graph without it, in both modes. The rate is taken from the bag's pose times over the same steps in each
+    run (from 100 steps after the client's first message to the end), so the start-up does not count.
+    ``--graph-rounds`` rounds, each measuring everything once in turn; median [min, max] of the ratios."""
+    import subprocess
+    import tempfile
+    import threading
+
+    from hk_bringup.bag import read_bag
+    from hk_common.cdr import decode
+    from hk_view.client import free_port
+    root = Path(__file__).resolve().parents[1]
+    steps = args.graph_steps
+    rounds: dict[str, list[float]] = {}
+
+    def pose_times(extra: list[str], view: str) -> np.ndarray:
+        """Wall time (s) of each step's pose in the bag, and the step the client first saw (or None)."""
+        port, stop, seen = free_port(), threading.Event(), []
+        with tempfile.TemporaryDirectory() as tmp:
+            cmd = [sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--steps", str(steps),
+                   "--run-dir", tmp, *extra] + (["--foxglove", str(port)] if view != "none" else [])
+            proc = subprocess.Popen(cmd)
+            watcher = threading.Thread(target=_watch, args=(port, proc, stop, seen)) if view == "client" else None
+            if watcher:
+                watcher.start()
+            if proc.wait() != 0:
+                raise SystemExit(f"bench: {' '.join(cmd)} failed")
+            stop.set()
+            if watcher:
+                watcher.join()
+            times = {int(decode(raw)[0]): t * 1e-9 for topic, t, raw in read_bag(Path(tmp) / "bag")
+                     if topic == "/hk/pose"}
+        first = seen[0] // 100_000_000 if seen else None
+        return np.array([times[k] for k in range(steps)]), first
+
+    for _ in range(args.graph_rounds):
+        for mode, extra in (("processes", []), ("composed", ["--composed"])):
+            with_client, first = pose_times(extra, "client")
+            if first is None or first > steps // 2:
+                raise SystemExit(f"bench: the client saw its first message at step {first} of {steps}: "
+                                 f"raise --graph-steps")
+            start = first + 100
+            rate = {"client": (steps - 1 - start) / (with_client[-1] - with_client[start])}
+            for view in ("none", "idle"):
+                t = pose_times(extra, view)[0]
+                rate[view] = (steps - 1 - start) / (t[-1] - t[start])
+            rounds.setdefault(f"{mode}_steps_per_s_without", []).append(rate["none"])
+            rounds.setdefault(f"{mode}_with_client_vs_without", []).append(rate["client"] / rate["none"])
+            rounds.setdefault(f"{mode}_idle_viewer_vs_without", []).append(rate["idle"] / rate["none"])
+            rounds.setdefault(f"{mode}_client_from_step", []).append(float(first))
+    out = {"steps": steps, "rounds": args.graph_rounds}
+    out.update({key: spread(values) for key, values in rounds.items()})
+    out["target"] = "with the viewer and a client: at most 5 % slower (ratio >= 0.95)"
+    return out
+
+
 # The floor of a call that lists nodes: a bare rclpy process that waits until it sees the run's nodes (rmw_fastrtps
 # learns node names from its transient-local ros_discovery_info topic, the topics from DDS discovery itself).
 NODE_DISCOVERY_FLOOR = """

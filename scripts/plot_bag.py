@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Plots of a run from its bag alone: the trace in the arena (figure 2 style) and, over time, the wheel rates x^R,
-the factors b and the active goal.
+the factors b and the active goal; with ``--scene-at T`` also scene.png, the view of the Foxglove layout
+(docs/foxglove_layout.json) at simulated time T drawn with matplotlib from the bag's scene messages: the arena
+from above, beside x^R, b and the goals over the minute before.
 
-    python scripts/plot_bag.py RUN_DIR/bag [--config RUN_DIR/config.yaml] [--out DIR]
+    python scripts/plot_bag.py RUN_DIR/bag [--config RUN_DIR/config.yaml] [--out DIR] [--scene-at T]
 
 The arena is drawn from the config (default: config.yaml next to the bag; the paper's arena without one).
 """
@@ -14,12 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
-from hk_bringup.bag import BagError, read_arrays
+from hk_bringup.bag import BAG_FILE, BagError, read_arrays
 from hk_bringup.params import load_experiment
 from hk_common.config import ConfigError
 from hk_common.schedule import Schedule
 from hk_common.topics import topic_table
 from hk_sim.trace import plot_traces, plt
+from hk_view.picture import draw_scene, scene_at
 
 
 def by_step(rows) -> np.ndarray:
@@ -49,6 +52,7 @@ def main(argv=None) -> int:
     ap.add_argument("bag", type=Path)
     ap.add_argument("--config", type=Path)
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--scene-at", type=float, metavar="T", help="also scene.png: the Foxglove view at T s")
     args = ap.parse_args(argv)
     out = args.out or args.bag.parent / "bag_plots"
     config = args.config or (args.bag.parent / "config.yaml")
@@ -87,6 +91,41 @@ def main(argv=None) -> int:
     fig.savefig(out / "timeline.png", dpi=100)
     plt.close(fig)
     print(f"wrote {out}/trace.png and timeline.png")
+    if args.scene_at is not None:
+        return scene_picture(args.bag, out / "scene.png", args.scene_at, cfg.sim.control_dt, layouts, arrays)
+    return 0
+
+
+def scene_picture(bag: Path, path: Path, at: float, dt: float, layouts, arrays) -> int:
+    """scene.png: the scene at simulated time ``at`` beside the plots of the minute before it."""
+    poses = {int(d[0]): t for t, d in arrays["pose"] if d[0] * dt <= at + 1e-9}     # step -> its log time
+    entities, tf = scene_at(bag / BAG_FILE, poses[max(poses)], "/hk") if poses else ({}, None)
+    if tf is None:
+        print(f"error: {bag} holds no scene at or before {at:g} s", file=sys.stderr)
+        return 2
+    t_end = max(poses) * dt
+    fig = plt.figure(figsize=(11, 5.4))
+    grid = fig.add_gridspec(3, 2, width_ratios=(1.25, 1))
+    draw_scene(fig.add_subplot(grid[:, 0]), entities, tf)
+    for row, (topic, title) in enumerate((("wheel_velocities", "x^R"), ("b", "b"), ("task", "goals reached"))):
+        ax = fig.add_subplot(grid[row, 1])
+        data = by_step(arrays.get(topic, []))
+        if len(data):
+            data = data[(data[:, 0] * dt <= t_end) & (data[:, 0] * dt > t_end - 60.0)]
+        names = layouts[topic][1:]
+        for i, name in enumerate(names):
+            if len(data) and (topic != "task" or name.startswith("reached")):
+                ax.plot(data[:, 0] * dt, data[:, i + 1], lw=0.8, label=name)
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=7, loc="upper left", ncol=4)
+        ax.tick_params(labelsize=7)
+    fig.axes[-1].set_xlabel("simulated time / s")
+    fig.suptitle(f"{bag.parent.name} at t = {t_end:.1f} s: the Foxglove layout's view, drawn with matplotlib from "
+                 f"the bag's scene messages", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    print(f"wrote {path}")
     return 0
 
 

@@ -21,6 +21,7 @@ from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
 from hk_common.config import ConfigError
 from hk_common.paradigms import PARADIGMS
+from hk_view.serving import DEFAULT_HOST, DEFAULT_PORT
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -53,6 +54,11 @@ def parse_args(argv=None):
                     help="lock-step: start only once N (default 1) subscribers from outside the graph have matched "
                     "every topic matching PATTERN (e.g. '*' or 'pose=2'), so that an observer started before the "
                     "run sees step 0; repeatable")
+    ap.add_argument("--foxglove", type=int, nargs="?", const=DEFAULT_PORT, metavar="PORT",
+                    help=f"serve a live view of the run for Foxglove on ws://HOST:PORT (default port {DEFAULT_PORT}; "
+                    "import docs/foxglove_layout.json there once)")
+    ap.add_argument("--foxglove-host", metavar="HOST", help=f"with --foxglove: the address to listen on (default "
+                    f"{DEFAULT_HOST}, this machine only; 0.0.0.0 for every interface)")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap.parse_args(argv)
 
@@ -76,11 +82,15 @@ def main(argv=None) -> int:
             wait_for = tuple(parse_wait_for(w) for w in args.wait_for)
         except ValueError as err:
             raise ConfigError(str(err)) from None
+        if args.foxglove_host is not None and args.foxglove is None:
+            raise ConfigError("--foxglove-host is the address of the live view: add --foxglove [PORT]")
+        viewer = None if args.foxglove is None else (args.foxglove_host or DEFAULT_HOST, args.foxglove)
         run_dir = args.run_dir or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}_{cfg.paradigm}_s{cfg.seed}"
         sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
                          stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor or 1.0,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
-                         steps=args.steps, gui=args.gui, stall_timeout=args.stall_timeout, wait_for=wait_for)
+                         steps=args.steps, gui=args.gui, stall_timeout=args.stall_timeout, wait_for=wait_for,
+                         viewer=viewer)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

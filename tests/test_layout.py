@@ -1,5 +1,5 @@
-"""The packages import one way only: hk_common under hk_sim, hk_h1, hk_prepost and hk_h2, and hk_bringup over
-them; and the redesign that put orchestration into hk_bringup changed no number."""
+"""The packages import one way only: hk_common under hk_sim, hk_h1, hk_prepost and hk_h2, hk_view over hk_sim, and
+hk_bringup over them all; and the redesign that put orchestration into hk_bringup changed no number."""
 import ast
 import hashlib
 from pathlib import Path
@@ -13,7 +13,8 @@ from hk_bringup.results import trace_columns
 
 ROOT = Path(__file__).resolve().parents[1]
 ALLOWED = {"hk_common": set(), "hk_sim": {"hk_common"}, "hk_h1": {"hk_common"}, "hk_prepost": {"hk_common"},
-           "hk_h2": {"hk_common"}, "hk_bringup": {"hk_common", "hk_sim", "hk_h1", "hk_prepost", "hk_h2"}}
+           "hk_h2": {"hk_common"}, "hk_view": {"hk_common", "hk_sim"},
+           "hk_bringup": {"hk_common", "hk_sim", "hk_h1", "hk_prepost", "hk_h2", "hk_view"}}
 
 
 def imported_packages(package: str) -> dict[str, set[str]]:

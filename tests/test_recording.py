@@ -7,10 +7,13 @@ import sys
 
 import numpy as np
 import pytest
+from mcap.reader import make_reader
 
 from graph_helpers import ROOT, TOPICS, start_graph
 from hk_bringup.bag import read_bag
 from hk_bringup.results import columns, read_trace
+from hk_common.cdr import decode as decode_array
+from hk_view.decode import decode
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -49,6 +52,21 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     times = [sec + nsec * 1e-9 for sec, nsec in clocks]
     assert steps <= len(times) <= steps + 1 and len(set(times)) == len(times)
     assert np.allclose(times[:steps], np.arange(steps) * 0.1, rtol=0, atol=1e-9)
+    # The 3D scene beside them, in Foxglove's schemas: a transform at every recorded pose, stamped like it.
+    with open(tmp_path / "bag" / "bag_0.mcap", "rb") as f:
+        scene = [(schema, channel, message) for schema, channel, message in make_reader(f).iter_messages()
+                 if channel.message_encoding == "protobuf"]
+    assert {(c.topic, s.name) for s, c, _ in scene} == {("/hk/scene", "foxglove.SceneUpdate"),
+                                                         ("/hk/trace", "foxglove.SceneUpdate"),
+                                                         ("/hk/tf", "foxglove.FrameTransforms")}
+    pose_times = {int(d[0]): t for topic, t, raw in read_bag(tmp_path / "bag") if topic == "/hk/pose"
+                  for d in [decode_array(raw)]}
+    transforms = [(m.log_time, decode(s.name, s.data, m.data).transforms[0]) for s, c, m in scene
+                  if c.topic == "/hk/tf"]
+    assert len(transforms) == len(pose_times) == len(rows["pose"])
+    assert [t for t, _ in transforms] == sorted(pose_times.values())
+    assert [(tf.translation.x, tf.translation.y) for _, tf in transforms] == \
+        [tuple(r[2:4]) for r in sorted(rows["pose"])]
 
 
 def test_a_missing_bag_is_an_error(tmp_path):
@@ -63,9 +81,9 @@ def test_plots_are_made_from_the_bag_alone(tmp_path):
     bag = tmp_path / "bag_only"
     (tmp_path / "run" / "bag").rename(bag)                   # nothing else of the run is at hand
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot_bag.py"), str(bag), "--out",
-                          str(tmp_path / "plots")], capture_output=True, text=True)
+                          str(tmp_path / "plots"), "--scene-at", "55"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    for name in ("trace.png", "timeline.png"):
+    for name in ("trace.png", "timeline.png", "scene.png"):
         assert (tmp_path / "plots" / name).read_bytes()[:4] == b"\x89PNG"
 
 

@@ -1,8 +1,9 @@
 """rosbag2 recordings with MCAP storage, written and read without ROS's rosbag2 (not installable here).
 
-A bag is a directory ``bag/`` with ``bag_0.mcap`` (messages as CDR, schemas as ros2msg, what `ros2 bag` and
-Foxglove read) and ``metadata.yaml`` (rosbag2's index, written when the bag is closed; `ros2 bag reindex` rebuilds
-it if a run was killed). Chunks are small, so a bag cut short still holds all but its last chunk, and
+A bag is a directory ``bag/`` with ``bag_0.mcap`` (the graph's messages as CDR, schemas as ros2msg, what `ros2 bag`
+and Foxglove read; beside them the run's 3D scene in Foxglove's protobuf schemas, see hk_view.scene) and
+``metadata.yaml`` (rosbag2's index, written when the bag is closed; `ros2 bag reindex` rebuilds it if a run was
+killed). Chunks are small, so a bag cut short still holds all but its last chunk, and
 ``read_bag(..., recover=True)`` reads them.
 """
 from __future__ import annotations
@@ -16,28 +17,10 @@ from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
-FLOAT64_MULTI_ARRAY = """\
-# Please look at the MultiArrayLayout message definition for documentation on the layout.
-MultiArrayLayout  layout
-float64[]         data
-================================================================================
-MSG: std_msgs/MultiArrayLayout
-MultiArrayDimension[] dim
-uint32 data_offset
-================================================================================
-MSG: std_msgs/MultiArrayDimension
-string label
-uint32 size
-uint32 stride
-"""
-CLOCK = """\
-builtin_interfaces/Time clock
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-"""
-SCHEMAS = {"std_msgs/msg/Float64MultiArray": FLOAT64_MULTI_ARRAY, "rosgraph_msgs/msg/Clock": CLOCK}
+from hk_common.cdr import MESSAGE_DEFINITIONS
+
+# type name -> (schema encoding, schema data, message encoding), as MCAP registers them
+ROS_SCHEMAS = {name: ("ros2msg", text.encode(), "cdr") for name, text in MESSAGE_DEFINITIONS.items()}
 BAG_FILE = "bag_0.mcap"
 
 
@@ -46,20 +29,24 @@ class BagError(ValueError):
 
 
 class BagWriter:
-    """Append raw CDR messages of known types to a rosbag2 MCAP directory."""
+    """Append raw messages of known types to a rosbag2 MCAP directory: ``topics`` maps each topic to its type name,
+    ``schemas`` adds types beyond the ROS ones here (name -> schema encoding, schema data, message encoding)."""
 
-    def __init__(self, directory: Path, topics: dict[str, str]):
+    def __init__(self, directory: Path, topics: dict[str, str],
+                 schemas: dict[str, tuple[str, bytes, str]] | None = None):
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
         self._file = open(self.directory / BAG_FILE, "wb")
         self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="hk_bringup.bag")
         self.channels, self.counts = {}, {}
-        schema_ids = {t: self._writer.register_schema(t, "ros2msg", SCHEMAS[t].encode())
+        known = {**ROS_SCHEMAS, **(schemas or {})}
+        schema_ids = {t: self._writer.register_schema(t, known[t][0], known[t][1])
                       for t in sorted(set(topics.values()))}
         self.types = dict(topics)
+        self.encodings = {topic: known[msg_type][2] for topic, msg_type in topics.items()}
         for topic, msg_type in topics.items():
-            self.channels[topic] = self._writer.register_channel(topic, "cdr", schema_ids[msg_type])
+            self.channels[topic] = self._writer.register_channel(topic, self.encodings[topic], schema_ids[msg_type])
             self.counts[topic] = 0
         self.first_ns = self.last_ns = None
 
@@ -70,8 +57,12 @@ class BagWriter:
         self.first_ns = t if self.first_ns is None else self.first_ns
         self.last_ns = t
 
+    @property
+    def closed(self) -> bool:
+        return self._file.closed
+
     def close(self) -> None:
-        if self._file.closed:
+        if self.closed:
             return
         self._writer.finish()
         self._file.close()
@@ -84,7 +75,7 @@ class BagWriter:
             "message_count": total, "compression_format": "", "compression_mode": "",
             "relative_file_paths": [BAG_FILE], "custom_data": {},
             "topics_with_message_count": [
-                {"topic_metadata": {"name": t, "type": self.types[t], "serialization_format": "cdr",
+                {"topic_metadata": {"name": t, "type": self.types[t], "serialization_format": self.encodings[t],
                                     "offered_qos_profiles": [], "type_description_hash": ""},
                  "message_count": n} for t, n in self.counts.items()],
             "files": [{"path": BAG_FILE, "starting_time": {"nanoseconds_since_epoch": start},

@@ -4,9 +4,9 @@ with intra-process delivery between them (hk_common.intra) and the run's recorde
     python -m hk_bringup.container SPEC.json
 
 SPEC.json is ``{"nodes": [{"module": "hk_sim.node", "cli_args": ["--ros-args", ...]}, ...], "recorder":
-{"namespace": "/hk", "bag": "runs/x/bag", "motors": [...]}}`` (the recorder is optional); each module (or .py
-file) offers ``NODE``, a Node class or factory that is made with its own ``cli_args`` (names, namespace,
-parameters file, remaps), as a component container would.
+{"namespace": "/hk", "bag": "runs/x/bag", "config": "runs/x/config.yaml"}}`` (the recorder is optional; the config
+is the run's parameters file); each module (or .py file) offers ``NODE``, a Node class or factory that is made
+with its own ``cli_args`` (names, namespace, parameters file, remaps), as a component container would.
 """
 from __future__ import annotations
 
@@ -22,8 +22,10 @@ from rclpy.node import Node
 from hk_common import intra
 from hk_common.spin import spin_nodes
 from hk_common.topics import topic_table
+from hk_view.scene import SceneBuilder
 
 from .node_runner import TargetError, load_target
+from .params import load_experiment
 from .readiness import RECORDER
 from .recorder import Recorder
 
@@ -36,11 +38,12 @@ class RecorderNode(Node):
     its subscription has matched) and ``task`` (the newest task message): all the supervisor needs to start the
     run and follow it without subscribing to any topic itself (which would send every message over DDS)."""
 
-    def __init__(self, namespace: str, bag: str, motors: list[str]):
+    def __init__(self, namespace: str, bag: str, config: str):
         super().__init__(RECORDER, namespace=namespace)
         self.task: list[float] = []
-        self.topics = topic_table(tuple(motors))
-        self.recorder = Recorder(self, Path(bag), self.topics, self.on_message)
+        cfg = load_experiment(config)
+        self.topics = topic_table(cfg.motors)
+        self.recorder = Recorder(self, Path(bag), self.topics, self.on_message, SceneBuilder(cfg.sim, cfg.task))
         self.diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_timer(REPORT_PERIOD_S, self.report, clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -1,15 +1,23 @@
 """The recorder of a graph run: every topic into the bag, the decoded messages of the trajectory's topics to a
-callback. In the multi-process graph it runs in the supervisor's process and takes everything over DDS; in the
-composed graph it runs inside the container (hk_bringup.container), takes every message in-process (hk_common.intra)
-and reports its progress on /diagnostics, so that no topic has to go out over DDS for it."""
+callback, and at the end the run's 3D scene (hk_view.scene) from the recorded poses, stamped like them. In the
+multi-process graph it runs in the supervisor's process and takes everything over DDS; in the composed graph it
+runs inside the container (hk_bringup.container), takes every message in-process (hk_common.intra) and reports its
+progress on /diagnostics, so that no topic has to go out over DDS for it."""
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
+
+from hk_common.topics import POSE, TASK
+from hk_view.scene import SCHEMAS as SCENE_SCHEMAS
+from hk_view.scene import SceneBuilder, schema_of
 
 from .readiness import pairs
 
 TRACE_TOPICS = ("pose", "wheel_velocities", "task", "motor_commands", "b")   # what the trajectory needs
+POSE_XY_YAW = slice(POSE.index("x"), POSE.index("yaw") + 1)
+ACTIVE_GOAL = TASK.index("active_goal")
 CLOCK = "/clock"        # recorded beside the graph's topics; its key in last_step and the readiness view
 
 
@@ -19,7 +27,7 @@ class Recorder:
     recorder loses messages under load)."""
 
     def __init__(self, node, bag_dir: Path, topics: dict[str, tuple[str, ...]],
-                 on_message: Callable[[str, list[float]], None]):
+                 on_message: Callable[[str, list[float]], None], scene: SceneBuilder | None = None):
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
@@ -33,7 +41,16 @@ class Recorder:
         self.last_step: dict[str, int] = {}
         types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
         types[CLOCK] = "rosgraph_msgs/msg/Clock"
-        self.bag = BagWriter(bag_dir, types)
+        self.scene = scene
+        self.poses: dict[int, tuple[int, float, float, float]] = {}     # step -> (log time, x, y, yaw)
+        self.active: dict[int, int] = {}                                # step -> the active goal
+        schemas = {}
+        if scene is not None:
+            for name in SCENE_SCHEMAS:
+                schema_name, encoding, data = schema_of(name)
+                types[f"{namespace}/{name}"] = schema_name
+                schemas[schema_name] = (encoding, data, encoding)
+        self.bag = BagWriter(bag_dir, types, schemas)
         self.subs = []
         self.topic_index = {name: i for i, name in enumerate(topics)}
         self.published: set[str] = set()            # the topics that had publishers when the run started
@@ -41,12 +58,17 @@ class Recorder:
             full = f"{namespace}/{name}"
 
             def callback(raw, topic=name, full=full, layout=layout):
-                self.bag.write(full, raw)          # the bag keeps everything that was on the wire
+                log_ns = time.time_ns()
+                self.bag.write(full, raw, log_ns)          # the bag keeps everything that was on the wire
                 message = decoded(topic, layout, raw)
                 if message is None:
                     self.malformed += 1
                     return
                 self.last_step[topic] = max(message[0], self.last_step.get(topic, -1))
+                if topic == "pose":
+                    self.poses.setdefault(message[0], (log_ns, *message[POSE_XY_YAW]))
+                elif topic == "task":
+                    self.active.setdefault(message[0], int(message[ACTIVE_GOAL]))
                 if topic in TRACE_TOPICS:
                     on_message(topic, message)
             self.subs.append(raw_subscription(node, Float64MultiArray, full, callback, LOCKSTEP_QOS))
@@ -62,7 +84,21 @@ class Recorder:
         return self.subs[self.topic_index[topic]].get_publisher_count()
 
     def close(self) -> None:
+        if self.scene is not None and not self.bag.closed:
+            self.write_scene()
         self.bag.close()
+
+    def write_scene(self) -> None:
+        """The scene of every recorded step, stamped with that step's pose: a bag opened in Foxglove shows the
+        view the live viewer showed. (Written at the end, so it costs the run's steps nothing.)"""
+        namespace = self.node.get_namespace()
+        for step in sorted(self.poses):
+            log_ns, x, y, yaw = self.poses[step]
+            if step in self.active:
+                self.scene.set_active(self.active[step])
+            self.scene.add(step, x, y, yaw)
+            for name, data in self.scene.flush(log_ns):
+                self.bag.write(f"{namespace}/{name}", data, log_ns)
 
 
 def decoded(topic: str, layout, raw: bytes) -> list[float] | None:

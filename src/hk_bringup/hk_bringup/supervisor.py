@@ -26,13 +26,17 @@ import yaml
 
 from hk_common.config import ConfigError
 from hk_common.discovery import configure_discovery
+from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
 from hk_common.topics import TASK, topic_table
+from hk_sim.config import SimNodeParams
+from hk_view.scene import SceneBuilder
+from hk_view.serving import VIEWER, check_port
 
 from .bag import BagError, read_bag
-from .graph import load_graph, node_args
+from .graph import NodeSpec, load_graph, node_args
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
@@ -49,8 +53,11 @@ class Supervisor:
                  stepping: str = "lockstep", realtime_factor: float = 1.0, domain_id: int | None = None,
                  discovery_timeout: float = 30.0, progress: Callable[[str], None] | None = None,
                  steps: int | None = None, gui: bool = False, stall_timeout: float = 30.0,
-                 wait_for: tuple[tuple[str, int], ...] = ()):
+                 wait_for: tuple[tuple[str, int], ...] = (), viewer: tuple[str, int] | None = None):
         self.cfg, self.run_dir = cfg, Path(run_dir)
+        self.viewer = viewer            # (host, port) of the live view in Foxglove (hk_view), or None
+        if viewer is not None:
+            check_port(*viewer)
         self.steps = cfg.steps if steps is None else min(steps, cfg.steps)
         self.gui = gui
         self.namespace, specs = load_graph(graph)
@@ -116,13 +123,17 @@ class Supervisor:
             self.write_graph_info(lock.domain_id)
             node = rclpy.create_node("hk_supervisor" if self.composed else RECORDER, namespace=self.namespace)
             if not self.composed:
-                self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.on_message)
+                self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.on_message,
+                                         SceneBuilder(self.cfg.sim, self.cfg.task))
             executor = make_executor()
             executor.add_node(node)
             self.wait_and_start(node, executor)
             self.started = time.perf_counter()
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
                           f"{', '.join(self.processes.procs)} ({'composed' if self.composed else 'one process each'})")
+            if self.viewer is not None:
+                self.progress(f"live view: in Foxglove, Open connection > Foxglove WebSocket > "
+                              f"ws://{self.viewer[0]}:{self.viewer[1]} (layout: docs/foxglove_layout.json)")
             complete = self.watch(executor, t0)
         finally:
             self.processes.stop()
@@ -149,12 +160,23 @@ class Supervisor:
             doc["/**/hk_h1"]["ros__parameters"]["h1_state_out"] = str((self.run_dir / "h1_state.json").resolve())
         path = self.run_dir / "config.yaml"
         path.write_text(yaml.safe_dump(doc, sort_keys=False))
+        if self.viewer is not None:      # the viewer draws the simulator's arena; the task it has from /**
+            host, port = self.viewer
+            viewer = {**doc["/**/hk_sim"]["ros__parameters"], "host": host, "port": port}
+            for key in SimNodeParams.__dataclass_fields__.keys() - NodeParams.__dataclass_fields__.keys():
+                viewer.pop(key, None)
+            (self.run_dir / "viewer.yaml").write_text(yaml.safe_dump({f"/**/{VIEWER}": {"ros__parameters": viewer}},
+                                                                     sort_keys=False))
         return path
 
     def start_processes(self, params: Path) -> None:
+        if self.viewer is not None:      # a process of its own in either mode: it serves clients, not the steps
+            args = node_args(NodeSpec(VIEWER, "hk_view.node"), self.namespace, params)
+            self.processes.launch(VIEWER, [sys.executable, "-m", "hk_bringup.node_runner", "hk_view.node", *args,
+                                           "--params-file", str(self.run_dir / "viewer.yaml")])
         if self.composed:
             spec_file = self.run_dir / "composed.json"
-            recorder = {"namespace": self.namespace, "bag": str(self.run_dir / "bag"), "motors": list(self.cfg.motors)}
+            recorder = {"namespace": self.namespace, "bag": str(self.run_dir / "bag"), "config": str(params.resolve())}
             nodes = [{"module": n.module, "cli_args": node_args(n, self.namespace, params)} for n in self.nodes]
             spec_file.write_text(json.dumps({"nodes": nodes, "recorder": recorder}, indent=1))
             self.processes.launch("container", [sys.executable, "-m", "hk_bringup.container", str(spec_file)])
@@ -166,7 +188,7 @@ class Supervisor:
     def write_graph_info(self, domain_id: int) -> None:
         """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
         info = {"domain_id": domain_id, "namespace": self.namespace, "supervisor_pid": os.getpid(),
-                "nodes": [n.name for n in self.nodes] + [RECORDER],
+                "nodes": [n.name for n in self.nodes] + [RECORDER] + ([VIEWER] if self.viewer else []),
                 "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids}
         (self.run_dir / "graph.json").write_text(json.dumps(info, indent=1))
 
@@ -198,7 +220,7 @@ class Supervisor:
         how the recorder tells how far the run has come.)"""
         from diagnostic_msgs.msg import DiagnosticArray
         from std_srvs.srv import Trigger
-        expected = {n.name for n in self.nodes}
+        expected = {n.name for n in self.nodes} | ({VIEWER} if self.viewer else set())
         node.create_subscription(DiagnosticArray, "/diagnostics", self.on_diagnostics, 50)
         deadline = time.monotonic() + self.discovery_timeout
         client = node.create_client(Trigger, f"{self.namespace}/hk_sim/start")
@@ -259,7 +281,8 @@ class Supervisor:
                     break
             now = time.monotonic()
             if now >= next_check:            # a dead node is noticed within half a second
-                self.processes.check()
+                for note in self.processes.check(optional=frozenset({VIEWER})):
+                    self.progress(f"warning: {note}\nthe run goes on without the live view")
                 next_check = now + 0.5
             if now >= next_report:
                 next_report = now + 2.0

@@ -165,6 +165,10 @@ class HkNode(Node):
     def on_params(self, new_params, changes: dict) -> None:
         """Apply a validated change of a node-only parameter that is not read-only; raise ConfigError to refuse."""
 
+    def reads(self) -> list[str]:
+        """The topics this node subscribes to (a node with subscriptions of its own says so)."""
+        return [sub.topic_name for _, sub in self._inputs]
+
     def _check_graph(self) -> None:
         """Every input topic must have one publisher (a second one is foreign: in lock-step its messages would
         compete with the graph's for the same steps). The node's diagnostics go out once a second, and at once
@@ -175,7 +179,7 @@ class HkNode(Node):
             self._announced = True
             self.get_logger().info(
                 f"up: parameters from {', '.join(self._params_files) or 'the defaults'}; reads "
-                f"{', '.join(sub.topic_name for _, sub in self._inputs) or 'nothing'}; publishes "
+                f"{', '.join(self.reads()) or 'nothing'}; publishes "
                 f"{', '.join(p.pub.topic_name for p in self._outputs) or 'nothing'}")
         for topic, sub in self._inputs:
             extra = sub.get_publisher_count() - 1

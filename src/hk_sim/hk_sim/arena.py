@@ -7,19 +7,6 @@ from .config import SimConfig
 GOAL_MARKER_RADIUS = 0.5
 
 
-def _boxes(cfg: SimConfig) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
-    """(centre, half extents) of every wall and obstacle box."""
-    half, t, h = cfg.arena_size / 2, cfg.wall_thickness, cfg.wall_height
-    outer = half + t
-    walls = [((0.0, half + t / 2, h / 2), (outer, t / 2, h / 2)),
-             ((0.0, -half - t / 2, h / 2), (outer, t / 2, h / 2)),
-             ((half + t / 2, 0.0, h / 2), (t / 2, half, h / 2)),
-             ((-half - t / 2, 0.0, h / 2), (t / 2, half, h / 2))]
-    oh = cfg.obstacle_height
-    obstacles = [((cx, cy, oh / 2), (sx / 2, sy / 2, oh / 2)) for cx, cy, sx, sy in cfg.obstacle_boxes]
-    return walls + obstacles
-
-
 def build_arena(client: int, cfg: SimConfig, goals=()) -> int:
     """Create ground, walls, obstacles and markers at ``goals`` ((x, y) pairs) in ``client``; return the ground's id.
 
@@ -28,7 +15,7 @@ def build_arena(client: int, cfg: SimConfig, goals=()) -> int:
     """
     ground_shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
     ground = p.createMultiBody(0, ground_shape, physicsClientId=client)
-    for centre, half in _boxes(cfg):
+    for centre, half in cfg.boxes:
         shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
         visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.55, 0.55, 0.6, 1),
                                      physicsClientId=client)

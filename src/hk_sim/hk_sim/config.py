@@ -54,6 +54,18 @@ class SimConfig:
         o = self.obstacles
         return [tuple(o[i:i + 4]) for i in range(0, len(o), 4)]
 
+    @property
+    def boxes(self) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+        """(centre, half extents) of every wall and obstacle box, in m: what the world builds and viewers draw."""
+        half, t, h = self.arena_size / 2, self.wall_thickness, self.wall_height
+        outer = half + t
+        walls = [((0.0, half + t / 2, h / 2), (outer, t / 2, h / 2)),
+                 ((0.0, -half - t / 2, h / 2), (outer, t / 2, h / 2)),
+                 ((half + t / 2, 0.0, h / 2), (t / 2, half, h / 2)),
+                 ((-half - t / 2, 0.0, h / 2), (t / 2, half, h / 2))]
+        oh = self.obstacle_height
+        return walls + [((cx, cy, oh / 2), (sx / 2, sy / 2, oh / 2)) for cx, cy, sx, sy in self.obstacle_boxes]
+
     def validate(self) -> None:
         half = self.arena_size / 2
         if abs(self.start_x) >= half or abs(self.start_y) >= half:

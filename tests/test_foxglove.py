@@ -1,0 +1,167 @@
+"""The live view in Foxglove (run_graph.py --foxglove): a WebSocket client sees every topic of the running graph
+byte for byte as the bag recorded it, and the 3D scene at the recorded poses; a second client can join mid-run, a
+client that sends garbage harms nothing, a frozen viewer holds no step, and a port in use is refused at once."""
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections import Counter
+
+import pytest
+from websockets.exceptions import ConnectionClosed
+
+from graph_helpers import ROOT, TOPICS, start_graph
+from hk_bringup.bag import read_bag
+from hk_bringup.results import columns, read_trace
+from hk_common import cdr
+from hk_view.client import Client, free_port, wait_listening
+from hk_view.decode import decode
+
+pytestmark = pytest.mark.timeout(300)
+
+FLOAT_TOPICS = {f"/hk/{t}" for t in TOPICS}
+CHANNELS = FLOAT_TOPICS | {"/clock", "/hk/scene", "/hk/trace", "/hk/tf"}
+DT_NS = 100_000_000                         # one control step: 0.1 s of simulated time
+
+
+def recorded(bag_dir):
+    """The bag's graph messages by (topic, step) (/clock by its time in ns), and the poses by step."""
+    out, poses = {}, {}
+    for topic, _, raw in read_bag(bag_dir):
+        if topic in FLOAT_TOPICS:
+            data = cdr.decode(raw)
+            out[(topic, int(data[0]))] = raw
+            if topic == "/hk/pose":
+                poses[int(data[0])] = data[2:5]
+        elif topic == "/clock":
+            sec, nsec = int.from_bytes(raw[4:8], "little", signed=True), int.from_bytes(raw[8:12], "little")
+            out[(topic, sec * 10 ** 9 + nsec)] = raw
+    return out, poses
+
+
+def check_against_recording(client: Client, bag_dir) -> Counter:
+    """Every message the client received is the recorded one of its step, stamped with that step's simulated
+    time; every transform puts the robot at the recorded pose. Returns the count per topic."""
+    bag, poses = recorded(bag_dir)
+    tf_schema = client.schema("/hk/tf")
+    seen = Counter()
+    for topic, log_time, payload in client.messages:
+        seen[topic] += 1
+        if topic in FLOAT_TOPICS:
+            step = int(cdr.decode(payload)[0])
+            assert log_time == step * DT_NS and bag[(topic, step)] == payload, (topic, step)
+        elif topic == "/clock":
+            assert bag[(topic, log_time)] == payload
+        elif topic == "/hk/tf":
+            (tf,) = decode(*tf_schema, payload).transforms
+            x, y, yaw = poses[log_time // DT_NS]
+            assert (tf.translation.x, tf.translation.y) == (x, y) and log_time % DT_NS == 0
+    return seen
+
+
+def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_nothing(tmp_path):
+    port = free_port()
+    proc = start_graph(tmp_path, "--realtime", "--factor", "10", "--steps", "1600", "--foxglove", str(port))
+    wait_listening(port, proc)
+    first = Client(port)
+    assert set(first.wait_channels(len(CHANNELS))) == CHANNELS
+    first.subscribe_all()
+    first.receive(3.0)
+    before = len(first.messages)
+
+    # Garbage: bytes that are no WebSocket handshake, messages the protocol does not know, broken framing.
+    with socket.create_connection(("127.0.0.1", port), timeout=5) as raw:
+        raw.sendall(b"\x16\x03\x01\x00\xffnot a handshake\r\n\r\n")
+        while raw.recv(4096):            # (an HTTP error, then the end)
+            pass
+    bad = Client(port)
+    bad.wait_channels(len(CHANNELS))
+    for junk in ("not json", b"\xff\x00\x01", json.dumps({"op": "nosuch"}), json.dumps({"op": "subscribe"})):
+        bad.ws.send(junk)
+    bad.receive(1.0)
+    assert bad.statuses and all(s["level"] == 2 for s in bad.statuses)      # answered with errors
+    bad.ws.socket.sendall(b"\xff" * 64)                                      # not a WebSocket frame at all
+    with pytest.raises(ConnectionClosed):
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:
+            bad.ws.recv(timeout=1)
+    # A second client mid-run gets the world and the whole trace of the last minute at once.
+    second = Client(port)
+    assert set(second.wait_channels(len(CHANNELS))) == CHANNELS
+    second.subscribe_all()
+    second.receive(2.0)
+    first.receive(2.0)
+    first.close()
+    second.close()
+    assert proc.wait(timeout=120) == 0, proc.stderr.read()
+
+    assert len(first.messages) > before + 100                # the first client went on receiving
+    seen = check_against_recording(first, tmp_path / "bag")
+    assert all(seen[t] >= 30 for t in CHANNELS - {"/hk/h1_state", "/hk/scene"}), seen
+    assert seen["/hk/h1_state"] >= 1 and seen["/hk/scene"] >= 1
+    check_against_recording(second, tmp_path / "bag")
+    scene_schema, trace_schema = second.schema("/hk/scene"), second.schema("/hk/trace")
+    worlds = [decode(*scene_schema, p) for t, _, p in second.messages if t == "/hk/scene"]
+    assert worlds and [e.id for e in worlds[0].entities][:2] == ["arena", "goal/0"]
+    first_trace = next(decode(*trace_schema, p) for t, _, p in second.messages if t == "/hk/trace")
+    stamp = first_trace.entities[0].timestamp
+    step = (stamp.seconds * 10 ** 9 + stamp.nanos) // DT_NS
+    segments = sorted(int(e.id.split("/")[1]) for e in first_trace.entities)
+    assert segments == list(range(segments[0], step // 10 + 1)) and segments[0] * 10 <= max(0, step - 600)
+    assert first.times and first.times == sorted(first.times)     # the server's clock: simulated time
+
+
+def test_the_live_view_of_a_composed_graph(tmp_path):
+    port = free_port()
+    proc = start_graph(tmp_path, "--composed", "--realtime", "--factor", "10", "--steps", "900",
+                       "--foxglove", str(port))
+    wait_listening(port, proc)
+    client = Client(port)
+    client.wait_channels(len(CHANNELS))
+    client.subscribe_all()
+    client.receive(4.0)
+    client.close()
+    assert proc.wait(timeout=120) == 0, proc.stderr.read()
+    seen = check_against_recording(client, tmp_path / "bag")
+    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene"}), seen
+
+
+def test_a_frozen_viewer_holds_no_lockstep_step(tmp_path):
+    port = free_port()
+    proc = start_graph(tmp_path, "--steps", "2500", "--foxglove", str(port))
+    wait_listening(port, proc)
+    client = Client(port)
+    client.wait_channels(len(CHANNELS))
+    client.subscribe_all()                  # the viewer now reads every topic
+    client.receive(1.0)
+    info = json.loads((tmp_path / "graph.json").read_text())
+    os.killpg(info["pids"]["hk_viewer"], signal.SIGSTOP)
+    try:
+        assert proc.wait(timeout=150) == 0, proc.stderr.read()
+    finally:
+        try:
+            os.killpg(info["pids"]["hk_viewer"], signal.SIGCONT)
+        except ProcessLookupError:
+            pass
+    client.close()
+    assert client.messages, "the client saw nothing before the viewer was frozen"
+    trace = read_trace(tmp_path / "trajectory.csv")
+    assert len(trace) == 2500 and columns(trace, "step")[-1, 0] == 2499
+
+
+def test_a_port_in_use_is_refused_before_anything_starts(tmp_path):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        t0 = time.monotonic()
+        out = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--run-dir", str(tmp_path),
+                              "--foxglove", str(port), "--steps", "10"], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and f"cannot listen on 127.0.0.1:{port}" in out.stderr
+    assert time.monotonic() - t0 < 30 and not (tmp_path / "graph.json").exists()
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--foxglove-host", "0.0.0.0"],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "add --foxglove" in bad.stderr
