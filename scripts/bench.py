@@ -261,16 +261,21 @@ def graph(args) -> dict:
 def _watch(port: int, proc, stop, seen: list) -> None:
     """A Foxglove client subscribed to every channel, receiving until ``stop`` is set; ``seen`` gets the
     simulated time (ns) of the first message received."""
+    from websockets.exceptions import ConnectionClosed
+
     from hk_view.client import Client, wait_listening
     wait_listening(port, proc)
     client = Client(port)
     client.wait_channels(13)
     client.subscribe_all()
-    while not stop.is_set():
-        client.receive(0.2)
-        if client.messages and not seen:
-            seen.append(client.messages[0][1])
-        client.messages.clear()
+    try:
+        while not stop.is_set():
+            client.receive(0.2)
+            if client.messages and not seen:
+                seen.append(client.messages[0][1])
+            client.messages.clear()
+    except ConnectionClosed:            # the run is over: its viewer has stopped
+        return
     client.close()
 
 

@@ -11,7 +11,8 @@ import time
 from collections import Counter
 
 import pytest
-from websockets.exceptions import ConnectionClosed
+from websockets.exceptions import ConnectionClosed, InvalidStatus
+from websockets.sync.client import connect
 
 from graph_helpers import ROOT, TOPICS, start_graph
 from hk_bringup.bag import read_bag
@@ -37,8 +38,7 @@ def recorded(bag_dir):
             if topic == "/hk/pose":
                 poses[int(data[0])] = data[2:5]
         elif topic == "/clock":
-            sec, nsec = int.from_bytes(raw[4:8], "little", signed=True), int.from_bytes(raw[8:12], "little")
-            out[(topic, sec * 10 ** 9 + nsec)] = raw
+            out[(topic, cdr.decode_clock(raw))] = raw
     return out, poses
 
 
@@ -77,6 +77,8 @@ def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_no
         raw.sendall(b"\x16\x03\x01\x00\xffnot a handshake\r\n\r\n")
         while raw.recv(4096):            # (an HTTP error, then the end)
             pass
+    with pytest.raises(InvalidStatus, match="400"):      # the protocol's former name: foxglove-sdk speaks the new
+        connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.websocket.v1"], open_timeout=10)
     bad = Client(port)
     bad.wait_channels(len(CHANNELS))
     for junk in ("not json", b"\xff\x00\x01", json.dumps({"op": "nosuch"}), json.dumps({"op": "subscribe"})):

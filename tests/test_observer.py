@@ -20,22 +20,22 @@ PER_STEP = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_
 STEPS = 200
 
 
-def observed_run(run_dir: Path, domain: int, *args: str) -> dict[str, list[int]]:
+def observed_run(run_dir: Path, domain: int, *args: str, steps: int = STEPS) -> dict[str, list[int]]:
     """The steps an outside observer, started before the graph, received on each topic of a run."""
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    observer = subprocess.Popen([sys.executable, str(OBSERVER), "/hk", str(STEPS - 1), "60", *PER_STEP,
+    observer = subprocess.Popen([sys.executable, str(OBSERVER), "/hk", str(steps - 1), "60", *PER_STEP,
                                  "--", "h1_state"],
                                 stdout=subprocess.PIPE, text=True, env=env)
     assert observer.stdout.readline().strip() == "subscribed"
-    proc = start_graph(run_dir, "--domain-id", str(domain), "--steps", str(STEPS), "--wait-for", "*", *args)
+    proc = start_graph(run_dir, "--domain-id", str(domain), "--steps", str(steps), "--wait-for", "*", *args)
     assert proc.wait(timeout=90) == 0, proc.stderr.read()
     return json.loads(observer.communicate(timeout=60)[0])
 
 
-def assert_every_step(received: dict[str, list[int]], run: str) -> None:
+def assert_every_step(received: dict[str, list[int]], run: str, steps: int = STEPS) -> None:
     for topic in PER_STEP:
-        assert received[topic] == list(range(STEPS)), f"{run}: {topic} missed steps"
-    assert received["h1_state"] == list(range(0, STEPS, 10)), f"{run}: h1_state missed steps"   # every 10th
+        assert received[topic] == list(range(steps)), f"{run}: {topic} missed steps"
+    assert received["h1_state"] == list(range(0, steps, 10)), f"{run}: h1_state missed steps"   # every 10th
 
 
 @pytest.mark.timeout(300)
@@ -48,13 +48,15 @@ def test_an_observer_started_before_the_graph_sees_every_step_five_runs_of_five(
 def test_an_observer_of_a_composed_graph_gets_every_message_and_the_nodes_each_take_theirs_once(tmp_path):
     """With an outside subscriber the composed graph's messages go out over DDS as well, and come back to the
     container's own subscriptions a second time: those copies are dropped, so no node refuses a duplicate and the
-    trajectory is the batch runner's."""
-    assert_every_step(observed_run(tmp_path, 227, "--composed"), "composed")
+    trajectory is the batch runner's. (Long enough for the copies to pile up if the container took them slower
+    than they come: they once did, past the 1024 each reader can keep track of.)"""
+    steps = 2000
+    assert_every_step(observed_run(tmp_path, 227, "--composed", steps=steps), "composed", steps)
     logs = {p.stem: p.read_text() for p in (tmp_path / "logs").glob("*.log")}
     for node in ("hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2"):
         assert f"[hk.{node}]: stopping: 0 input message(s) refused" in logs["container"], node
     run = Run(load_experiment(ROOT / "config" / "paper.yaml"))
-    batch = np.array([run.step() for _ in range(STEPS)])
+    batch = np.array([run.step() for _ in range(steps)])
     run.close()
     assert np.array_equal(read_trace(tmp_path / "trajectory.csv"), batch)
 

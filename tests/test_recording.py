@@ -1,7 +1,6 @@
 """The recording of a lock-step run is lossless and exports to CSV that matches the trajectory."""
 import csv
 import json
-import struct
 import subprocess
 import sys
 
@@ -13,6 +12,7 @@ from graph_helpers import ROOT, TOPICS, start_graph
 from hk_bringup.bag import read_bag
 from hk_bringup.results import columns, read_trace
 from hk_common.cdr import decode as decode_array
+from hk_common.cdr import decode_clock
 from hk_view.decode import decode
 
 pytestmark = pytest.mark.timeout(240)
@@ -46,10 +46,9 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     assert last["reached_other"] == summary["goals_outside_tests"]
     assert last["reached_normal"] == last["reached_defect"] == 0 and summary["goals_normal"] is None
     assert "malformed: 0" in out.stdout
+    assert {f.stem for f in (tmp_path / "bag_csv").iterdir()} == set(TOPICS)       # the scene's channels left out
     # /clock too: one message per step, each step's time once (reliable and keep-all like the other topics).
-    clocks = sorted(struct.unpack("<iI", raw[4:12]) for topic, _, raw in read_bag(tmp_path / "bag")
-                    if topic == "/clock")
-    times = [sec + nsec * 1e-9 for sec, nsec in clocks]
+    times = sorted(decode_clock(raw) * 1e-9 for topic, _, raw in read_bag(tmp_path / "bag") if topic == "/clock")
     assert steps <= len(times) <= steps + 1 and len(set(times)) == len(times)
     assert np.allclose(times[:steps], np.arange(steps) * 0.1, rtol=0, atol=1e-9)
     # The 3D scene beside them, in Foxglove's schemas: a transform at every recorded pose, stamped like it.

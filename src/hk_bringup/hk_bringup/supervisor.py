@@ -170,20 +170,24 @@ class Supervisor:
         return path
 
     def start_processes(self, params: Path) -> None:
-        if self.viewer is not None:      # a process of its own in either mode: it serves clients, not the steps
-            args = node_args(NodeSpec(VIEWER, "hk_view.node"), self.namespace, params)
-            self.processes.launch(VIEWER, [sys.executable, "-m", "hk_bringup.node_runner", "hk_view.node", *args,
-                                           "--params-file", str(self.run_dir / "viewer.yaml")])
+        # The viewer: in a container it is one more of its nodes (it reads in-process, nothing goes over DDS for
+        # it); otherwise a process of its own, which the run does without if it dies.
+        viewer = [] if self.viewer is None else [{"module": "hk_view.node", "cli_args": node_args(
+            NodeSpec(VIEWER, "hk_view.node"), self.namespace, params) + ["--params-file",
+                                                                          str(self.run_dir / "viewer.yaml")]}]
         if self.composed:
             spec_file = self.run_dir / "composed.json"
             recorder = {"namespace": self.namespace, "bag": str(self.run_dir / "bag"), "config": str(params.resolve())}
             nodes = [{"module": n.module, "cli_args": node_args(n, self.namespace, params)} for n in self.nodes]
-            spec_file.write_text(json.dumps({"nodes": nodes, "recorder": recorder}, indent=1))
+            spec_file.write_text(json.dumps({"nodes": nodes + viewer, "recorder": recorder}, indent=1))
             self.processes.launch("container", [sys.executable, "-m", "hk_bringup.container", str(spec_file)])
             return
         for n in self.nodes:
             cmd = [sys.executable, "-m", "hk_bringup.node_runner", n.module] if n.module else [n.executable]
             self.processes.launch(n.name, cmd + node_args(n, self.namespace, params))
+        for entry in viewer:
+            self.processes.launch(VIEWER, [sys.executable, "-m", "hk_bringup.node_runner", entry["module"],
+                                           *entry["cli_args"]])
 
     def write_graph_info(self, domain_id: int) -> None:
         """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""

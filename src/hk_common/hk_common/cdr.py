@@ -66,6 +66,14 @@ def encode_clock(seconds: float) -> bytes:
     return _HEADER + struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000)
 
 
+def decode_clock(raw: bytes) -> int:
+    """The time of a rosgraph_msgs/Clock in ns; CdrError if the bytes are malformed."""
+    if len(raw) < 12 or raw[:2] != b"\x00\x01":
+        raise CdrError("not a little-endian CDR Clock")
+    sec, nsec = struct.unpack_from("<iI", raw, 4)
+    return sec * 1_000_000_000 + nsec
+
+
 def decode(raw: bytes) -> tuple[float, ...]:
     """The data of any Float64MultiArray (any layout); CdrError if the bytes are malformed."""
     try:

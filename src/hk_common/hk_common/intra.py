@@ -50,10 +50,20 @@ class LocalBus:
     def __init__(self):
         self.readers: dict[str, list[LocalReader]] = {}
         self.queue: deque[tuple[Callable[[bytes], None], bytes]] = deque()
-        self.delivered = self.sent_over_dds = 0
+        self.delivered = self.sent_over_dds = self.copies = 0
 
     def attach(self, topic: str, reader: LocalReader) -> None:
         self.readers.setdefault(topic, []).append(reader)
+
+    def detach(self, topic: str, from_dds: Callable[[bytes], None]) -> None:
+        """Take off the reader of ``topic`` whose DDS callback is ``from_dds``."""
+        self.readers[topic] = [r for r in self.readers.get(topic, []) if r.from_dds != from_dds]
+
+    def take_copies(self) -> int:
+        """How many DDS copies of messages sent both ways are coming back to local readers since the last call:
+        one executor event each."""
+        copies, self.copies = self.copies, 0
+        return copies
 
     def publish(self, publisher, raw: bytes) -> None:
         """Queue ``raw`` for the local readers of the publisher's topic; over DDS too if others are matched."""
@@ -65,6 +75,7 @@ class LocalBus:
                 reader.owed.append(raw)
             publisher.publish(raw)
             self.sent_over_dds += 1
+            self.copies += len(readers)
 
     def drain(self, budget: int) -> bool:
         """Deliver queued messages (those that the deliveries publish, too) up to ``budget`` of them; True if more
@@ -106,3 +117,10 @@ def raw_subscription(node, msg_type, topic: str, callback: Callable[[bytes], Non
     sub = node.create_subscription(msg_type, topic, reader.from_dds, qos, raw=True)
     _bus.attach(sub.topic_name, reader)
     return sub
+
+
+def destroy_raw_subscription(node, sub) -> None:
+    """Undo ``raw_subscription``: the subscription, and in a container its reader on the bus."""
+    if _bus is not None:
+        _bus.detach(sub.topic_name, sub.callback)
+    node.destroy_subscription(sub)

@@ -34,9 +34,13 @@ def spin_nodes(factories: Sequence[Callable[[], Node]], args=None) -> int:
             executor.add_node(node)
         bus = intra.current()
         waiting = False
-        # rclpy 7.1's EventsExecutor.spin() never serves services (parameters, ~/start); spin_once() does.
+        # rclpy 7.1's EventsExecutor.spin() never serves services (parameters, ~/start); spin_once() does, one
+        # event at a time. In a container, a message that also went out to a subscriber elsewhere comes back over
+        # DDS to each local reader: as many events more a round, or they would pile up without bound.
         while rclpy.ok() and not stop:
             executor.spin_once(timeout_sec=0.0 if waiting else 0.25)
+            for _ in range(bus.take_copies() if bus is not None else 0):
+                executor.spin_once(timeout_sec=0.0)
             waiting = bus is not None and bus.drain(DRAIN_BUDGET)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -32,6 +32,9 @@ def test_encoded_clocks_are_what_rclpy_writes(seconds):
     ns = round(seconds * 1e9)
     ref.clock.sec, ref.clock.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
     assert cdr.encode_clock(seconds) == serialize_message(ref)
+    assert cdr.decode_clock(serialize_message(ref)) == ns
+    with pytest.raises(cdr.CdrError):
+        cdr.decode_clock(serialize_message(ref)[:10])
 
 
 def test_foreign_layouts_and_garbage():

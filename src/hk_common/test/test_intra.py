@@ -68,3 +68,18 @@ def test_topics_without_local_readers_go_over_dds_only():
     pub = FakePublisher("/clock", subscribers=1)
     bus.publish(pub, b"t")
     assert pub.sent == [b"t"] and not bus.queue
+
+
+def test_copies_coming_back_are_counted_for_the_executor_and_a_detached_reader_gets_nothing():
+    bus = LocalBus()
+    a, got_a = reader_log(bus, "/hk/pose")
+    _, got_b = reader_log(bus, "/hk/pose")
+    pub = FakePublisher("/hk/pose", subscribers=3)       # two local readers and an observer elsewhere
+    bus.publish(pub, b"x")
+    bus.publish(pub, b"y")
+    assert bus.take_copies() == 4 and bus.take_copies() == 0     # one DDS event per local reader and message
+    bus.detach("/hk/pose", a.from_dds)
+    pub.subscribers = 2
+    bus.publish(pub, b"z")
+    bus.drain(100)
+    assert got_a == [b"x", b"y"] and got_b == [b"x", b"y", b"z"]

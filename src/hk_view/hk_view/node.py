@@ -6,11 +6,16 @@ are on the wire (schema ros2msg), stamped with the simulated time of its step; `
 carry the 3D scene in Foxglove's schemas (hk_view.scene). The server announces simulated time (capability
 ``time``), so Foxglove's clock and plots run in simulated seconds.
 
-Off the step's path: the subscriptions are best effort, so a publisher never waits for this node (in lock-step a
-reliable reader that falls behind would hold the whole graph), and a topic is subscribed only while a client
-subscribes to its channel (pose and task always: the scene needs them, and a client that joins late gets the
-whole trace of the last minute). A client that sends what the protocol does not know gets an error status from
-the server; one that breaks the WebSocket framing is dropped. Neither reaches the graph.
+Off the step's path, as a display is: the viewer subscribes to a topic while a client subscribes to its channel
+(to pose and task always: the scene is made of them); the subscriptions keep only the newest message (best effort,
+so a publisher never waits for them: in lock-step a reliable reader that fell behind would hold the whole graph)
+and belong to a node of their own, ``<name>_reader``, that no executor spins: ``rate`` times a wall-clock second
+the viewer takes what is new of every topic, sends it and updates the scene, so its work does not grow with the
+graph's pace. A run
+slower than ``rate`` steps a second is seen step by step; of a faster one, the newest step at each update. (In a
+composed graph the viewer is one of the container's nodes and the messages reach it in-process.) A client that
+sends what the protocol does not know gets an error status from the server; one that breaks the WebSocket framing
+is dropped. Neither reaches the graph.
 """
 from __future__ import annotations
 
@@ -22,12 +27,14 @@ from foxglove import Channel, Schema
 from foxglove.websocket import Capability
 from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
+from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 
 from hk_common import cdr
 from hk_common.config import param, specs
+from hk_common.intra import destroy_raw_subscription, raw_subscription
 from hk_common.node import HkNode
 from hk_common.node_params import NodeParams
 from hk_common.spin import spin_node
@@ -38,8 +45,7 @@ from .scene import SCHEMAS, SceneBuilder, schema_of
 
 CLOCK_TOPIC = "/clock"
 ALWAYS = ("pose", "task")           # the scene is made from these
-# Best effort and shallow: never a reason for a publisher to wait; a viewer that falls behind skips messages.
-VIEW_QOS = QoSProfile(reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST, depth=10)
+VIEW_QOS = QoSProfile(reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST, depth=1)
 X, Y, YAW = (POSE.index(k) for k in ("x", "y", "yaw"))
 ACTIVE_GOAL = TASK.index("active_goal")
 
@@ -48,18 +54,17 @@ ACTIVE_GOAL = TASK.index("active_goal")
 class ViewerParams(NodeParams):
     port: int = param(8765, "TCP port of the Foxglove WebSocket server", lo=1, hi=65535, read_only=True)
     host: str = param("127.0.0.1", "address the server binds to (0.0.0.0: every interface)", read_only=True)
-    scene_rate: float = param(30.0, "at most this many scene updates per wall-clock second", lo=0.0, hi=1000.0,
-                              lo_open=True)
+    rate: float = param(30.0, "updates a wall-clock second: each sends the newest message of every topic and the "
+                        "scene", lo=0.0, hi=1000.0, lo_open=True)
 
 
 class Listener:
-    """Counts the clients' subscriptions per topic (called on the server's threads); the node looks at each
-    scene update (rclpy's events executor takes no guard conditions to be woken by)."""
+    """Counts the clients' subscriptions per channel, on the server's threads; the node looks at each update."""
 
     def __init__(self):
         self.lock = threading.Lock()
         self.counts: dict[str, int] = {}
-        self.new: set[str] = set()          # topics subscribed since the node last looked
+        self.new: set[str] = set()          # channels subscribed to since the node last looked
         self.changed = False
 
     def on_subscribe(self, client, channel) -> None:
@@ -74,7 +79,7 @@ class Listener:
             self.changed = True
 
     def take(self) -> tuple[set[str], set[str]]:
-        """(topics with subscribers, topics newly subscribed)."""
+        """(channels with subscribers, channels newly subscribed to)."""
         with self.lock:
             wanted, new, self.new = {t for t, n in self.counts.items() if n}, self.new, set()
             self.changed = False
@@ -100,9 +105,13 @@ class ViewerNode(HkNode):
             schema_name, encoding, data = schema_of(name)
             self.scene_channels[name] = Channel(f"{ns}/{name}", message_encoding=encoding,
                                                 schema=Schema(name=schema_name, encoding=encoding, data=data))
+        self.newest: dict[str, bytes] = {}          # topic -> its newest message not yet sent on
         self.latest_ns = 0
-        self.subscriptions_by_topic = {}
+        self.reader = Node(f"{self.get_name()}_reader", namespace=self.get_namespace(), context=self.context,
+                           use_global_arguments=False, start_parameter_services=False, enable_rosout=False)
+        self.subs = {}
         self.listener = Listener()
+        self.sync_subscriptions()
         host, port = self.params.host, self.params.port
         try:
             self.server = foxglove.start_server(name="homeokinesis-ros", host=host, port=port,
@@ -112,43 +121,61 @@ class ViewerNode(HkNode):
         served = list(self.channels) + [c.topic() for c in self.scene_channels.values()]
         self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}; channels: "
                                f"{', '.join(served)}")
-        self.sync_subscriptions()
         self.timer = None
         self.on_params(self.params, {})
 
-    # -- subscriptions, as the clients ask ------------------------------------------------------------------------
     def sync_subscriptions(self) -> None:
+        """Subscribe to the topics whose channels a client subscribes to, and to pose and task always (the scene
+        is made from them, and a client that joins late gets the whole trace of the last minute)."""
         wanted, new = self.listener.take()
         ns = self.get_namespace().rstrip("/")
         needed = {f"{ns}/{t}" for t in ALWAYS} | (wanted & set(self.channels))
-        for topic in set(self.subscriptions_by_topic) - needed:
-            self.destroy_subscription(self.subscriptions_by_topic.pop(topic))
-        for topic in needed - set(self.subscriptions_by_topic):
-            msg_type = Clock if topic == CLOCK_TOPIC else Float64MultiArray
-            self.subscriptions_by_topic[topic] = self.create_subscription(
-                msg_type, topic, lambda raw, topic=topic: self.on_message(topic, raw), VIEW_QOS, raw=True)
+        for topic in set(self.subs) - needed:
+            destroy_raw_subscription(self.reader, self.subs.pop(topic))
+        for topic in needed - set(self.subs):
+            self.subs[topic] = raw_subscription(self.reader, Clock if topic == CLOCK_TOPIC else Float64MultiArray,
+                                                self.resolve_topic_name(topic),
+                                                lambda raw, topic=topic: self.newest.__setitem__(topic, raw),
+                                                VIEW_QOS)
         if new & {c.topic() for c in self.scene_channels.values()}:
             self.scene.refresh()            # a client that has just come needs the world and the whole trace
 
     def reads(self) -> list[str]:
-        return sorted(self.subscriptions_by_topic)
+        return [sub.topic_name for sub in self.subs.values()]
 
-    def on_message(self, topic: str, raw: bytes) -> None:
-        if topic == CLOCK_TOPIC:
-            if len(raw) >= 12:
-                sec, nsec = int.from_bytes(raw[4:8], "little", signed=True), int.from_bytes(raw[8:12], "little")
-                self.latest_ns = max(self.latest_ns, sec * 1_000_000_000 + nsec)
-            self.channels[topic].log(raw, log_time=self.latest_ns)
-            return
-        name = topic.rsplit("/", 1)[-1]
+    def update(self) -> None:
+        """Send what is new of every topic, then the scene."""
+        if self.listener.changed:
+            self.sync_subscriptions()
+        for sub in self.subs.values():
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, True)     # the newest (depth 1), or None
+            if taken is not None:
+                sub.callback(taken[0])          # (in a container: unless it is the DDS copy of an in-process one)
+        newest, self.newest = self.newest, {}
+        for topic, raw in newest.items():
+            if topic in self.subs:          # (not one unsubscribed since)
+                self.forward(topic, raw)
+        stamp_ns = self.latest_ns if self.scene.step is None else self.scene.step * self.dt_ns   # the pose's time
+        for name, data in self.scene.flush(stamp_ns):
+            self.scene_channels[name].log(data, log_time=stamp_ns)
+        self.server.broadcast_time(self.latest_ns)
+
+    def forward(self, topic: str, raw: bytes) -> None:
+        """One message to its channel, stamped with its step's time (a malformed one as it is, with the newest
+        time seen, and counted); the pose and the task to the scene."""
         try:
-            step, values = check(name, self.topics[name], cdr.decode(raw))
+            if topic == CLOCK_TOPIC:
+                stamp_ns, name = cdr.decode_clock(raw), None
+            else:
+                name = topic.rsplit("/", 1)[-1]
+                step, values = check(name, self.topics[name], cdr.decode(raw))
+                stamp_ns = step * self.dt_ns
         except (BadMessage, cdr.CdrError) as err:
-            self.rejected += 1                  # shown as it is on the wire, stamped with the newest time seen
-            self.last_rejection = str(err)
+            self.rejected += 1
+            self.last_rejection = f"{topic}: {err}"
             self.channels[topic].log(raw, log_time=self.latest_ns)
             return
-        stamp_ns = step * self.dt_ns
         self.latest_ns = max(self.latest_ns, stamp_ns)
         self.channels[topic].log(raw, log_time=stamp_ns)
         if name == "pose":
@@ -156,19 +183,10 @@ class ViewerNode(HkNode):
         elif name == "task":
             self.scene.set_active(int(values[ACTIVE_GOAL - 1]))
 
-    # -- the scene, at a wall-clock rate ------------------------------------------------------------------------------
-    def flush_scene(self) -> None:
-        if self.listener.changed:
-            self.sync_subscriptions()
-        stamp_ns = self.latest_ns if self.scene.step is None else self.scene.step * self.dt_ns   # the pose's time
-        for name, data in self.scene.flush(stamp_ns):
-            self.scene_channels[name].log(data, log_time=stamp_ns)
-        self.server.broadcast_time(self.latest_ns)
-
     def on_params(self, new_params, changes) -> None:
         if self.timer is not None:
             self.destroy_timer(self.timer)
-        self.timer = self.create_timer(1.0 / new_params.scene_rate, self.flush_scene,
+        self.timer = self.create_timer(1.0 / new_params.rate, self.update,
                                        clock=RosClock(clock_type=ClockType.STEADY_TIME))
 
     def on_task(self, new_task, changes) -> None:
@@ -176,6 +194,7 @@ class ViewerNode(HkNode):
 
     def close(self) -> None:
         self.server.stop()
+        self.reader.destroy_node()
 
 
 NODE = ViewerNode
