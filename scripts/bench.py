@@ -258,9 +258,34 @@ def graph(args) -> dict:
     return out
 
 
+WINDOW_START = 300         # viewer benchmark: the first step measured
+# The viewer's floor: a bare process holding best-effort, keep-last-1 subscriptions to every topic of the graph on a
+# node that nothing spins (as the viewer's reader node does), taking nothing: what one more subscriber costs in DDS.
+SUBSCRIBER_FLOOR = """
+import json, signal, sys, time
+from pathlib import Path
+import rclpy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
+from hk_common.discovery import configure_discovery
+run = Path(sys.argv[1])
+while not (run / "graph.json").exists():
+    time.sleep(0.05)
+info = json.loads((run / "graph.json").read_text())
+configure_discovery()
+rclpy.init(domain_id=info["domain_id"])
+node = rclpy.create_node("subscriber_floor")
+qos = QoSProfile(reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST, depth=1)
+subs = [node.create_subscription(Clock if t == "/clock" else Float64MultiArray, t, lambda m: None, qos, raw=True)
+        for t in info["topics"]]
+signal.sigwait([signal.SIGINT, signal.SIGTERM])
+"""
+
+
 def _watch(port: int, proc, stop, seen: list) -> None:
     """A Foxglove client subscribed to every channel, receiving until ``stop`` is set; ``seen`` gets the
-    simulated time (ns) of the first message received."""
+    simulated time (ns) of the first pose it received."""
     from websockets.exceptions import ConnectionClosed
 
     from hk_view.client import Client, wait_listening
@@ -271,8 +296,8 @@ def _watch(port: int, proc, stop, seen: list) -> None:
     try:
         while not stop.is_set():
             client.receive(0.2)
-            if client.messages and not seen:
-                seen.append(client.messages[0][1])
+            if not seen:
+                seen.extend([log_time for topic, log_time, _ in client.messages if topic == "/hk/pose"][:1])
             client.messages.clear()
     except ConnectionClosed:            # the run is over: its viewer has stopped
         return
@@ -284,8 +309,10 @@ def viewer(args) -> dict:
     """Lock-step control steps per second of the graph with the live view (run_graph.py --foxglove) serving a
     client in this process that subscribes to every channel, and with the viewer up but no client, against the
     same graph without it, in both modes. The rate is taken from the bag's pose times over the same steps in each
-    run (from 100 steps after the client's first message to the end), so the start-up does not count.
-    ``--graph-rounds`` rounds, each measuring everything once in turn; median [min, max] of the ratios."""
+    run (from step 300, after the client has subscribed, to the end), so the start-up does not count. The floor:
+    the same graph with a bare process that only subscribes to every topic as the viewer does.
+    ``--graph-rounds`` rounds, each measuring the three once, in an order that turns with the round; median
+    [min, max] of the ratios."""
     import subprocess
     import tempfile
     import threading
@@ -302,12 +329,20 @@ def viewer(args) -> dict:
         port, stop, seen = free_port(), threading.Event(), []
         with tempfile.TemporaryDirectory() as tmp:
             cmd = [sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--steps", str(steps),
-                   "--run-dir", tmp, *extra] + (["--foxglove", str(port)] if view != "none" else [])
+                   "--run-dir", tmp, *extra] + (["--foxglove", str(port)] if view in ("idle", "client") else [])
+            floor = None
+            if view == "floor":                      # the run starts once the floor's subscriptions have matched
+                cmd += ["--wait-for", "*"]
+                floor = subprocess.Popen([sys.executable, "-c", SUBSCRIBER_FLOOR, tmp])
             proc = subprocess.Popen(cmd)
             watcher = threading.Thread(target=_watch, args=(port, proc, stop, seen)) if view == "client" else None
             if watcher:
                 watcher.start()
-            if proc.wait() != 0:
+            code = proc.wait()
+            if floor is not None:
+                floor.send_signal(signal.SIGINT)
+                floor.wait(timeout=30)
+            if code != 0:
                 raise SystemExit(f"bench: {' '.join(cmd)} failed")
             stop.set()
             if watcher:
@@ -317,21 +352,25 @@ def viewer(args) -> dict:
         first = seen[0] // 100_000_000 if seen else None
         return np.array([times[k] for k in range(steps)]), first
 
-    for _ in range(args.graph_rounds):
+    for r in range(args.graph_rounds):
         for mode, extra in (("processes", []), ("composed", ["--composed"])):
-            with_client, first = pose_times(extra, "client")
-            if first is None or first > steps // 2:
-                raise SystemExit(f"bench: the client saw its first message at step {first} of {steps}: "
-                                 f"raise --graph-steps")
-            start = first + 100
-            rate = {"client": (steps - 1 - start) / (with_client[-1] - with_client[start])}
-            for view in ("none", "idle"):
-                t = pose_times(extra, view)[0]
-                rate[view] = (steps - 1 - start) / (t[-1] - t[start])
+            # (Composed, the viewer is in the container; a bare subscriber outside it is no floor of that.)
+            variants = ("none", "idle", "client", "floor") if mode == "processes" else ("none", "idle", "client")
+            rate = {}
+            for view in variants[r % len(variants):] + variants[:r % len(variants)]:     # each place in turn
+                t, first = pose_times(extra, view)
+                if view == "client" and (first is None or first >= WINDOW_START - 100):
+                    raise SystemExit(f"bench: the client saw its first message at step {first}, after the "
+                                     f"measured window's start ({WINDOW_START})")
+                if view == "client":
+                    rounds.setdefault(f"{mode}_client_from_step", []).append(float(first))
+                rate[view] = (steps - 1 - WINDOW_START) / (t[-1] - t[WINDOW_START])
             rounds.setdefault(f"{mode}_steps_per_s_without", []).append(rate["none"])
             rounds.setdefault(f"{mode}_with_client_vs_without", []).append(rate["client"] / rate["none"])
             rounds.setdefault(f"{mode}_idle_viewer_vs_without", []).append(rate["idle"] / rate["none"])
-            rounds.setdefault(f"{mode}_client_from_step", []).append(float(first))
+            if "floor" in rate:
+                rounds.setdefault(f"{mode}_subscriber_floor_vs_without", []).append(rate["floor"] / rate["none"])
+                rounds.setdefault(f"{mode}_with_client_vs_floor", []).append(rate["client"] / rate["floor"])
     out = {"steps": steps, "rounds": args.graph_rounds}
     out.update({key: spread(values) for key, values in rounds.items()})
     out["target"] = "with the viewer and a client: at most 5 % slower (ratio >= 0.95)"
