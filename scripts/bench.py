@@ -259,9 +259,9 @@ def graph(args) -> dict:
 
 
 WINDOW_START = 300         # viewer benchmark: the first step measured
-# The viewer's floor: a bare process holding best-effort, keep-last-1 subscriptions to every topic of the graph on a
-# node that nothing spins (as the viewer's reader node does), taking nothing: what one more subscriber costs in DDS.
-SUBSCRIBER_FLOOR = """
+# A bare process holding best-effort, keep-last-1 subscriptions to every topic of the graph on a node that nothing
+# spins (as the viewer on its own does), taking nothing: what one more reader process costs the graph in DDS.
+BARE_READER = """
 import json, signal, sys, time
 from pathlib import Path
 import rclpy
@@ -275,7 +275,7 @@ while not (run / "graph.json").exists():
 info = json.loads((run / "graph.json").read_text())
 configure_discovery()
 rclpy.init(domain_id=info["domain_id"])
-node = rclpy.create_node("subscriber_floor")
+node = rclpy.create_node("bare_reader")
 qos = QoSProfile(reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST, depth=1)
 subs = [node.create_subscription(Clock if t == "/clock" else Float64MultiArray, t, lambda m: None, qos, raw=True)
         for t in info["topics"]]
@@ -309,8 +309,9 @@ def viewer(args) -> dict:
     """Lock-step control steps per second of the graph with the live view (run_graph.py --foxglove) serving a
     client in this process that subscribes to every channel, and with the viewer up but no client, against the
     same graph without it, in both modes. The rate is taken from the bag's pose times over the same steps in each
-    run (from step 300, after the client has subscribed, to the end), so the start-up does not count. The floor:
-    the same graph with a bare process that only subscribes to every topic as the viewer does.
+    run (from step 300, after the client has subscribed, to the end), so the start-up does not count. Beside them,
+    one process per node, the graph with a bare process that only subscribes to every topic as the viewer does on
+    its own (python -m hk_view.node): what any reader process more costs the graph.
     ``--graph-rounds`` rounds, each measuring the three once, in an order that turns with the round; median
     [min, max] of the ratios."""
     import subprocess
@@ -330,18 +331,18 @@ def viewer(args) -> dict:
         with tempfile.TemporaryDirectory() as tmp:
             cmd = [sys.executable, str(root / "scripts" / "run_graph.py"), "--quiet", "--steps", str(steps),
                    "--run-dir", tmp, *extra] + (["--foxglove", str(port)] if view in ("idle", "client") else [])
-            floor = None
-            if view == "floor":                      # the run starts once the floor's subscriptions have matched
+            reader = None
+            if view == "reader":                      # the run starts once the bare reader has matched
                 cmd += ["--wait-for", "*"]
-                floor = subprocess.Popen([sys.executable, "-c", SUBSCRIBER_FLOOR, tmp])
+                reader = subprocess.Popen([sys.executable, "-c", BARE_READER, tmp])
             proc = subprocess.Popen(cmd)
             watcher = threading.Thread(target=_watch, args=(port, proc, stop, seen)) if view == "client" else None
             if watcher:
                 watcher.start()
             code = proc.wait()
-            if floor is not None:
-                floor.send_signal(signal.SIGINT)
-                floor.wait(timeout=30)
+            if reader is not None:
+                reader.send_signal(signal.SIGINT)
+                reader.wait(timeout=30)
             if code != 0:
                 raise SystemExit(f"bench: {' '.join(cmd)} failed")
             stop.set()
@@ -354,8 +355,8 @@ def viewer(args) -> dict:
 
     for r in range(args.graph_rounds):
         for mode, extra in (("processes", []), ("composed", ["--composed"])):
-            # (Composed, the viewer is in the container; a bare subscriber outside it is no floor of that.)
-            variants = ("none", "idle", "client", "floor") if mode == "processes" else ("none", "idle", "client")
+            # (Composed, the viewer is in the container: a reader process outside it is another matter.)
+            variants = ("none", "idle", "client", "reader") if mode == "processes" else ("none", "idle", "client")
             rate = {}
             for view in variants[r % len(variants):] + variants[:r % len(variants)]:     # each place in turn
                 t, first = pose_times(extra, view)
@@ -368,9 +369,8 @@ def viewer(args) -> dict:
             rounds.setdefault(f"{mode}_steps_per_s_without", []).append(rate["none"])
             rounds.setdefault(f"{mode}_with_client_vs_without", []).append(rate["client"] / rate["none"])
             rounds.setdefault(f"{mode}_idle_viewer_vs_without", []).append(rate["idle"] / rate["none"])
-            if "floor" in rate:
-                rounds.setdefault(f"{mode}_subscriber_floor_vs_without", []).append(rate["floor"] / rate["none"])
-                rounds.setdefault(f"{mode}_with_client_vs_floor", []).append(rate["client"] / rate["floor"])
+            if "reader" in rate:
+                rounds.setdefault(f"{mode}_bare_reader_process_vs_without", []).append(rate["reader"] / rate["none"])
     out = {"steps": steps, "rounds": args.graph_rounds}
     out.update({key: spread(values) for key, values in rounds.items()})
     out["target"] = "with the viewer and a client: at most 5 % slower (ratio >= 0.95)"

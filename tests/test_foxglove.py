@@ -1,6 +1,7 @@
 """The live view in Foxglove (run_graph.py --foxglove): a WebSocket client sees every topic of the running graph
 byte for byte as the bag recorded it, and the 3D scene at the recorded poses; a second client can join mid-run, a
-client that sends garbage harms nothing, a frozen viewer holds no step, and a port in use is refused at once."""
+client that sends garbage harms nothing, a client that stops reading holds no step, the viewer also watches a
+graph it was not started with, and a port in use is refused at once."""
 import json
 import os
 import signal
@@ -14,10 +15,11 @@ import pytest
 from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
 
-from graph_helpers import ROOT, TOPICS, start_graph
+from graph_helpers import ROOT, TOPICS, start_graph, wait_graph_info
 from hk_bringup.bag import read_bag
 from hk_bringup.results import columns, read_trace
 from hk_common import cdr
+from hk_common.discovery import configure_discovery
 from hk_view.client import Client, free_port, wait_listening
 from hk_view.decode import decode
 
@@ -131,27 +133,47 @@ def test_the_live_view_of_a_composed_graph(tmp_path):
     assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene"}), seen
 
 
-def test_a_frozen_viewer_holds_no_lockstep_step(tmp_path):
+def test_a_client_that_stops_reading_holds_no_lockstep_step(tmp_path):
     port = free_port()
     proc = start_graph(tmp_path, "--steps", "2500", "--foxglove", str(port))
     wait_listening(port, proc)
     client = Client(port)
     client.wait_channels(len(CHANNELS))
-    client.subscribe_all()                  # the viewer now reads every topic
-    client.receive(1.0)
-    info = json.loads((tmp_path / "graph.json").read_text())
-    os.killpg(info["pids"]["hk_viewer"], signal.SIGSTOP)
-    try:
-        assert proc.wait(timeout=150) == 0, proc.stderr.read()
-    finally:
-        try:
-            os.killpg(info["pids"]["hk_viewer"], signal.SIGCONT)
-        except ProcessLookupError:
-            pass
+    client.subscribe_all()
+    client.receive(0.5)
+    assert client.messages
+    # Reads nothing more until the run is over: its queue fills, the server's backlog for it overflows.
+    assert proc.wait(timeout=150) == 0, proc.stderr.read()
     client.close()
-    assert client.messages, "the client saw nothing before the viewer was frozen"
     trace = read_trace(tmp_path / "trajectory.csv")
     assert len(trace) == 2500 and columns(trace, "step")[-1, 0] == 2499
+
+
+def test_the_viewer_on_its_own_against_a_running_graph(tmp_path):
+    """python -m hk_view.node watches any graph that keeps the topic contract: it subscribes (best effort) to what
+    its clients ask for, and takes the newest at its rate."""
+    proc = start_graph(tmp_path, "--realtime", "--factor", "10", "--steps", "1500")
+    info = wait_graph_info(tmp_path, proc)
+    port = free_port()
+    env = {**os.environ, "ROS_DOMAIN_ID": str(info["domain_id"])}
+    configure_discovery(env)
+    viewer = subprocess.Popen([sys.executable, "-m", "hk_view.node", "--ros-args", "-r", "__ns:=/hk",
+                               "--params-file", str(tmp_path / "config.yaml"), "-p", f"port:={port}"],
+                              env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        wait_listening(port, viewer)
+        client = Client(port)
+        client.wait_channels(len(CHANNELS))
+        client.subscribe_all()
+        client.receive(5.0)
+        client.close()
+    finally:
+        viewer.send_signal(signal.SIGINT)
+        log = viewer.communicate(timeout=30)[0]
+    assert proc.wait(timeout=120) == 0, proc.stderr.read()
+    assert "reads /hk/pose, /hk/task" in log, log
+    seen = check_against_recording(client, tmp_path / "bag")
+    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene"}), seen
 
 
 def test_a_port_in_use_is_refused_before_anything_starts(tmp_path):

@@ -4,9 +4,10 @@ with intra-process delivery between them (hk_common.intra) and the run's recorde
     python -m hk_bringup.container SPEC.json
 
 SPEC.json is ``{"nodes": [{"module": "hk_sim.node", "cli_args": ["--ros-args", ...]}, ...], "recorder":
-{"namespace": "/hk", "bag": "runs/x/bag", "config": "runs/x/config.yaml"}}`` (the recorder is optional; the config
-is the run's parameters file); each module (or .py file) offers ``NODE``, a Node class or factory that is made
-with its own ``cli_args`` (names, namespace, parameters file, remaps), as a component container would.
+{"namespace": "/hk", "bag": "runs/x/bag", "config": "runs/x/config.yaml"}, "viewer": {"cli_args": [...]}}``: the
+recorder is optional (its config is the run's parameters file), and so is the live viewer, which the recorder feeds
+(hk_view.node). Each module (or .py file) offers ``NODE``, a Node class or factory that is made with its own
+``cli_args`` (names, namespace, parameters file, remaps), as a component container would.
 """
 from __future__ import annotations
 
@@ -38,12 +39,13 @@ class RecorderNode(Node):
     its subscription has matched) and ``task`` (the newest task message): all the supervisor needs to start the
     run and follow it without subscribing to any topic itself (which would send every message over DDS)."""
 
-    def __init__(self, namespace: str, bag: str, config: str):
+    def __init__(self, namespace: str, bag: str, config: str, tap=None):
         super().__init__(RECORDER, namespace=namespace)
         self.task: list[float] = []
         cfg = load_experiment(config)
         self.topics = topic_table(cfg.motors)
-        self.recorder = Recorder(self, Path(bag), self.topics, self.on_message, SceneBuilder(cfg.sim, cfg.task))
+        self.recorder = Recorder(self, Path(bag), self.topics, self.on_message, SceneBuilder(cfg.sim, cfg.task),
+                                 tap)
         self.diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_timer(REPORT_PERIOD_S, self.report, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -83,8 +85,13 @@ def main(argv=None) -> int:
                   file=sys.stderr)
             return 2
         factories.append(functools.partial(module.NODE, cli_args=entry["cli_args"]))
+    made = {}
+    if spec.get("viewer"):              # the live view, fed by the recorder (hk_view.node)
+        from hk_view.node import ViewerNode
+        factories.append(lambda: made.setdefault("viewer", ViewerNode(fed=True, **spec["viewer"])))
     if spec.get("recorder"):
-        factories.append(functools.partial(RecorderNode, **spec["recorder"]))
+        factories.append(lambda: RecorderNode(**spec["recorder"],
+                                              tap=made["viewer"].feed if "viewer" in made else None))
     intra.install()
     return spin_nodes(factories)
 

@@ -78,7 +78,6 @@ class NodeProcesses:
     def __init__(self, log_dir: Path, python_path: Path):
         self.log_dir, self.python_path = log_dir, python_path
         self.procs: dict[str, subprocess.Popen] = {}
-        self.ended: set[str] = set()            # optional processes whose end has been reported
         self.killed_hard = False
 
     def launch(self, name: str, cmd: list[str]) -> None:
@@ -97,22 +96,13 @@ class NodeProcesses:
     def pids(self) -> dict[str, int]:
         return {name: proc.pid for name, proc in self.procs.items()}
 
-    def check(self, optional: frozenset[str] = frozenset()) -> list[str]:
-        """GraphError naming the first process that has ended, with the likely cause and its log's last lines; a
-        process named in ``optional`` (an observer the run does without) is only reported: the notes are returned,
-        once each."""
-        notes = []
+    def check(self) -> None:
+        """GraphError naming the first process that has ended, with the likely cause and its log's last lines."""
         for name, proc in self.procs.items():
             code = proc.poll()
-            if code is None or name in self.ended:
-                continue
-            tail = self.log_tail(name)
-            message = f"node '{name}' {exit_cause(code, tail)}; its last log lines:\n{tail}"
-            if name not in optional:
-                raise GraphError(message)
-            self.ended.add(name)
-            notes.append(message)
-        return notes
+            if code is not None:
+                tail = self.log_tail(name)
+                raise GraphError(f"node '{name}' {exit_cause(code, tail)}; its last log lines:\n{tail}")
 
     def log_tail(self, name: str, lines: int = 12) -> str:
         try:

@@ -23,11 +23,13 @@ CLOCK = "/clock"        # recorded beside the graph's topics; its key in last_st
 
 class Recorder:
     """Subscribes ``node`` to every topic of the graph, writes each message to the bag and hands the decoded ones
-    of the trajectory's topics to ``on_message``. Deep reliable queues: in lock-step nothing is lost (a depth-1
-    recorder loses messages under load)."""
+    of the trajectory's topics to ``on_message``, and every message as it came to ``tap`` (the live viewer, which
+    so needs no subscriptions of its own). Deep reliable queues: in lock-step nothing is lost (a depth-1 recorder
+    loses messages under load)."""
 
     def __init__(self, node, bag_dir: Path, topics: dict[str, tuple[str, ...]],
-                 on_message: Callable[[str, list[float]], None], scene: SceneBuilder | None = None):
+                 on_message: Callable[[str, list[float]], None], scene: SceneBuilder | None = None,
+                 tap: Callable[[str, bytes], None] | None = None):
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
@@ -41,7 +43,7 @@ class Recorder:
         self.last_step: dict[str, int] = {}
         types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
         types[CLOCK] = "rosgraph_msgs/msg/Clock"
-        self.scene = scene
+        self.scene, self.tap = scene, tap
         self.poses: dict[int, tuple[int, float, float, float]] = {}     # step -> (log time, x, y, yaw)
         self.active: dict[int, int] = {}                                # step -> the active goal
         schemas = {}
@@ -60,6 +62,8 @@ class Recorder:
             def callback(raw, topic=name, full=full, layout=layout):
                 log_ns = time.time_ns()
                 self.bag.write(full, raw, log_ns)          # the bag keeps everything that was on the wire
+                if self.tap is not None:
+                    self.tap(full, raw)
                 message = decoded(topic, layout, raw)
                 if message is None:
                     self.malformed += 1
@@ -77,6 +81,8 @@ class Recorder:
 
     def on_clock(self, raw: bytes) -> None:
         self.bag.write(CLOCK, raw)
+        if self.tap is not None:
+            self.tap(CLOCK, raw)
         self.last_step[CLOCK] = count_clock(self.last_step)
 
     def matched_publishers(self, topic: str) -> int:

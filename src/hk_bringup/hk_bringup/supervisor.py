@@ -115,18 +115,22 @@ class Supervisor:
         self.stop_signal = None
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, self._note_signal)
-        node = executor = None
+        node = executor = viewer = None
         t0 = time.perf_counter()
         complete = False
         try:
             self.start_processes(params)
             self.write_graph_info(lock.domain_id)
             node = rclpy.create_node("hk_supervisor" if self.composed else RECORDER, namespace=self.namespace)
-            if not self.composed:
-                self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.on_message,
-                                         SceneBuilder(self.cfg.sim, self.cfg.task))
             executor = make_executor()
             executor.add_node(node)
+            if not self.composed:
+                if self.viewer is not None:          # beside the recorder, which feeds it: no subscriber more
+                    viewer = self.start_viewer(params)
+                    executor.add_node(viewer)
+                self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.on_message,
+                                         SceneBuilder(self.cfg.sim, self.cfg.task),
+                                         tap=viewer.feed if viewer is not None else None)
             self.wait_and_start(node, executor)
             self.started = time.perf_counter()
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
@@ -142,6 +146,9 @@ class Supervisor:
                 self.recorder.close()
             elif self.started is not None:
                 self.read_recording()
+            if viewer is not None:
+                viewer.close()
+                viewer.destroy_node()
             if node is not None:
                 node.destroy_node()
             rclpy.try_shutdown()
@@ -169,25 +176,32 @@ class Supervisor:
                                                                      sort_keys=False))
         return path
 
+    def viewer_args(self, params: Path) -> list[str]:
+        """The ROS arguments of the live viewer's node (it runs beside the recorder, fed by it)."""
+        return node_args(NodeSpec(VIEWER, "hk_view.node"), self.namespace, params) + [
+            "--params-file", str(self.run_dir / "viewer.yaml")]
+
     def start_processes(self, params: Path) -> None:
-        # The viewer: in a container it is one more of its nodes (it reads in-process, nothing goes over DDS for
-        # it); otherwise a process of its own, which the run does without if it dies.
-        viewer = [] if self.viewer is None else [{"module": "hk_view.node", "cli_args": node_args(
-            NodeSpec(VIEWER, "hk_view.node"), self.namespace, params) + ["--params-file",
-                                                                          str(self.run_dir / "viewer.yaml")]}]
         if self.composed:
             spec_file = self.run_dir / "composed.json"
             recorder = {"namespace": self.namespace, "bag": str(self.run_dir / "bag"), "config": str(params.resolve())}
             nodes = [{"module": n.module, "cli_args": node_args(n, self.namespace, params)} for n in self.nodes]
-            spec_file.write_text(json.dumps({"nodes": nodes + viewer, "recorder": recorder}, indent=1))
+            spec = {"nodes": nodes, "recorder": recorder}
+            if self.viewer is not None:
+                spec["viewer"] = {"cli_args": self.viewer_args(params)}
+            spec_file.write_text(json.dumps(spec, indent=1))
             self.processes.launch("container", [sys.executable, "-m", "hk_bringup.container", str(spec_file)])
             return
         for n in self.nodes:
             cmd = [sys.executable, "-m", "hk_bringup.node_runner", n.module] if n.module else [n.executable]
             self.processes.launch(n.name, cmd + node_args(n, self.namespace, params))
-        for entry in viewer:
-            self.processes.launch(VIEWER, [sys.executable, "-m", "hk_bringup.node_runner", entry["module"],
-                                           *entry["cli_args"]])
+
+    def start_viewer(self, params: Path):
+        from hk_view.node import ViewerNode
+        try:
+            return ViewerNode(fed=True, cli_args=self.viewer_args(params))
+        except SystemExit as err:           # (the port was free when checked, and taken since)
+            raise GraphError(str(err)) from None
 
     def write_graph_info(self, domain_id: int) -> None:
         """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
@@ -285,8 +299,7 @@ class Supervisor:
                     break
             now = time.monotonic()
             if now >= next_check:            # a dead node is noticed within half a second
-                for note in self.processes.check(optional=frozenset({VIEWER})):
-                    self.progress(f"warning: {note}\nthe run goes on without the live view")
+                self.processes.check()
                 next_check = now + 0.5
             if now >= next_report:
                 next_report = now + 2.0

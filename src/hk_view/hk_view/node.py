@@ -6,16 +6,17 @@ are on the wire (schema ros2msg), stamped with the simulated time of its step; `
 carry the 3D scene in Foxglove's schemas (hk_view.scene). The server announces simulated time (capability
 ``time``), so Foxglove's clock and plots run in simulated seconds.
 
-Off the step's path, as a display is: the viewer subscribes to a topic while a client subscribes to its channel
-(to pose and task always: the scene is made of them); the subscriptions keep only the newest message (best effort,
-so a publisher never waits for them: in lock-step a reliable reader that fell behind would hold the whole graph)
-and belong to a node of their own, ``<name>_reader``, that no executor spins: ``rate`` times a wall-clock second
-the viewer takes what is new of every topic, sends it and updates the scene, so its work does not grow with the
-graph's pace. A run
-slower than ``rate`` steps a second is seen step by step; of a faster one, the newest step at each update. (In a
-composed graph the viewer is one of the container's nodes and the messages reach it in-process.) A client that
-sends what the protocol does not know gets an error status from the server; one that breaks the WebSocket framing
-is dropped. Neither reaches the graph.
+Off the step's path, as a display is: ``rate`` times a wall-clock second the viewer sends the newest message of
+every topic and updates the scene, so its work does not grow with the graph's pace; a run slower than ``rate``
+steps a second is seen step by step, of a faster one the newest step at each update. Started by run_graph.py it
+is ``fed``: it runs beside the run's recorder (in the supervisor, or in the container), which hands it every
+message it records, so it adds no subscriber to the graph. Started on its own (``python -m hk_view.node``, for any
+graph that keeps the topic contract) it subscribes to a topic while a client subscribes to its channel (to pose
+and task always: the scene is made of them), best effort and keeping only the newest message (so a publisher never
+waits for it: in lock-step a reliable reader that fell behind would hold the whole graph), on a node of its own,
+``<name>_reader``, that no executor spins: each update takes what is new. A client that sends what the protocol
+does not know gets an error status from the server; one that breaks the WebSocket framing is dropped. Neither
+reaches the graph.
 """
 from __future__ import annotations
 
@@ -87,7 +88,9 @@ class Listener:
 
 
 class ViewerNode(HkNode):
-    def __init__(self, **kwargs):
+    """The viewer; ``fed``: it subscribes to nothing, a recorder in its process hands it the messages (``feed``)."""
+
+    def __init__(self, fed: bool = False, **kwargs):
         super().__init__("hk_viewer", SimConfig, ViewerParams, task=True, fixed=[s.name for s in specs(SimConfig)],
                          **kwargs)
         ns = self.get_namespace().rstrip("/")
@@ -107,8 +110,9 @@ class ViewerNode(HkNode):
                                                 schema=Schema(name=schema_name, encoding=encoding, data=data))
         self.newest: dict[str, bytes] = {}          # topic -> its newest message not yet sent on
         self.latest_ns = 0
-        self.reader = Node(f"{self.get_name()}_reader", namespace=self.get_namespace(), context=self.context,
-                           use_global_arguments=False, start_parameter_services=False, enable_rosout=False)
+        self.reader = None if fed else Node(f"{self.get_name()}_reader", namespace=self.get_namespace(),
+                                            context=self.context, use_global_arguments=False,
+                                            start_parameter_services=False, enable_rosout=False)
         self.subs = {}
         self.listener = Listener()
         self.sync_subscriptions()
@@ -129,7 +133,7 @@ class ViewerNode(HkNode):
         is made from them, and a client that joins late gets the whole trace of the last minute)."""
         wanted, new = self.listener.take()
         ns = self.get_namespace().rstrip("/")
-        needed = {f"{ns}/{t}" for t in ALWAYS} | (wanted & set(self.channels))
+        needed = {f"{ns}/{t}" for t in ALWAYS} | (wanted & set(self.channels)) if self.reader else set()
         for topic in set(self.subs) - needed:
             destroy_raw_subscription(self.reader, self.subs.pop(topic))
         for topic in needed - set(self.subs):
@@ -141,7 +145,12 @@ class ViewerNode(HkNode):
             self.scene.refresh()            # a client that has just come needs the world and the whole trace
 
     def reads(self) -> list[str]:
-        return [sub.topic_name for sub in self.subs.values()]
+        return sorted(sub.topic_name for sub in self.subs.values()) if self.reader else ["what the recorder records"]
+
+    def feed(self, topic: str, raw: bytes) -> None:
+        """A message of ``topic`` (fully qualified) as a recorder in this process took it."""
+        if topic in self.channels:
+            self.newest[topic] = raw
 
     def update(self) -> None:
         """Send what is new of every topic, then the scene."""
@@ -154,7 +163,7 @@ class ViewerNode(HkNode):
                 sub.callback(taken[0])          # (in a container: unless it is the DDS copy of an in-process one)
         newest, self.newest = self.newest, {}
         for topic, raw in newest.items():
-            if topic in self.subs:          # (not one unsubscribed since)
+            if topic in self.subs or self.reader is None:       # (not one unsubscribed since)
                 self.forward(topic, raw)
         stamp_ns = self.latest_ns if self.scene.step is None else self.scene.step * self.dt_ns   # the pose's time
         for name, data in self.scene.flush(stamp_ns):
@@ -194,7 +203,8 @@ class ViewerNode(HkNode):
 
     def close(self) -> None:
         self.server.stop()
-        self.reader.destroy_node()
+        if self.reader is not None:
+            self.reader.destroy_node()
 
 
 NODE = ViewerNode
