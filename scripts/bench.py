@@ -291,7 +291,7 @@ def _watch(port: int, proc, stop, seen: list) -> None:
     from hk_view.client import Client, wait_listening
     wait_listening(port, proc)
     client = Client(port)
-    client.wait_channels(13)
+    client.wait_channels(14)
     client.subscribe_all()
     try:
         while not stop.is_set():

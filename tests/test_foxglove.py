@@ -12,6 +12,8 @@ import time
 from collections import Counter
 
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.serialization import deserialize_message
 from websockets.exceptions import ConnectionClosed, InvalidStatus
 from websockets.sync.client import connect
 
@@ -26,7 +28,7 @@ from hk_view.decode import decode
 pytestmark = pytest.mark.timeout(300)
 
 FLOAT_TOPICS = {f"/hk/{t}" for t in TOPICS}
-CHANNELS = FLOAT_TOPICS | {"/clock", "/hk/scene", "/hk/trace", "/hk/tf"}
+CHANNELS = FLOAT_TOPICS | {"/clock", "/diagnostics", "/hk/scene", "/hk/trace", "/hk/tf"}
 DT_NS = 100_000_000                         # one control step: 0.1 s of simulated time
 
 
@@ -104,8 +106,11 @@ def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_no
 
     assert len(first.messages) > before + 100                # the first client went on receiving
     seen = check_against_recording(first, tmp_path / "bag")
-    assert all(seen[t] >= 30 for t in CHANNELS - {"/hk/h1_state", "/hk/scene"}), seen
+    assert all(seen[t] >= 30 for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
     assert seen["/hk/h1_state"] >= 1 and seen["/hk/scene"] >= 1
+    reporting = {s.name for t, _, p in first.messages if t == "/diagnostics"
+                 for s in deserialize_message(p, DiagnosticArray).status}
+    assert {"/hk/hk_sim", "/hk/hk_h1", "/hk/hk_h2"} <= reporting, reporting
     check_against_recording(second, tmp_path / "bag")
     scene_schema, trace_schema = second.schema("/hk/scene"), second.schema("/hk/trace")
     worlds = [decode(*scene_schema, p) for t, _, p in second.messages if t == "/hk/scene"]
@@ -130,7 +135,7 @@ def test_the_live_view_of_a_composed_graph(tmp_path):
     client.close()
     assert proc.wait(timeout=120) == 0, proc.stderr.read()
     seen = check_against_recording(client, tmp_path / "bag")
-    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene"}), seen
+    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
 
 
 def test_a_client_that_stops_reading_holds_no_lockstep_step(tmp_path):
@@ -173,7 +178,7 @@ def test_the_viewer_on_its_own_against_a_running_graph(tmp_path):
     assert proc.wait(timeout=120) == 0, proc.stderr.read()
     assert "reads /hk/pose, /hk/task" in log, log
     seen = check_against_recording(client, tmp_path / "bag")
-    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene"}), seen
+    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
 
 
 def test_a_port_in_use_is_refused_before_anything_starts(tmp_path):

@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 
 from graph_helpers import ROOT, TOPICS, start_graph
 from hk_bringup.bag import read_bag
@@ -51,6 +52,13 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     times = sorted(decode_clock(raw) * 1e-9 for topic, _, raw in read_bag(tmp_path / "bag") if topic == "/clock")
     assert steps <= len(times) <= steps + 1 and len(set(times)) == len(times)
     assert np.allclose(times[:steps], np.arange(steps) * 0.1, rtol=0, atol=1e-9)
+    # Their ros2msg schemas (the installed interface files with their dependencies) decode every kind of message.
+    with open(tmp_path / "bag" / "bag_0.mcap", "rb") as f:
+        decoded_first = {}
+        for _, channel, _, msg in make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                topics=[f"/hk/{t}" for t in TOPICS] + ["/clock"]):
+            decoded_first.setdefault(channel.topic, msg)
+    assert len(decoded_first) == len(TOPICS) + 1 and decoded_first["/hk/pose"].layout.dim[0].label.startswith("step")
     # The 3D scene beside them, in Foxglove's schemas: a transform at every recorded pose, stamped like it.
     with open(tmp_path / "bag" / "bag_0.mcap", "rb") as f:
         scene = [(schema, channel, message) for schema, channel, message in make_reader(f).iter_messages()

@@ -17,10 +17,8 @@ from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
 
-from hk_common.cdr import MESSAGE_DEFINITIONS
+from hk_common.msg_definitions import definition
 
-# type name -> (schema encoding, schema data, message encoding), as MCAP registers them
-ROS_SCHEMAS = {name: ("ros2msg", text.encode(), "cdr") for name, text in MESSAGE_DEFINITIONS.items()}
 BAG_FILE = "bag_0.mcap"
 
 
@@ -29,8 +27,9 @@ class BagError(ValueError):
 
 
 class BagWriter:
-    """Append raw messages of known types to a rosbag2 MCAP directory: ``topics`` maps each topic to its type name,
-    ``schemas`` adds types beyond the ROS ones here (name -> schema encoding, schema data, message encoding)."""
+    """Append raw messages of known types to a rosbag2 MCAP directory: ``topics`` maps each topic to its type name;
+    a ROS type's schema is its ros2msg definition, ``schemas`` gives any other (name -> schema encoding, schema data,
+    message encoding), as MCAP registers them."""
 
     def __init__(self, directory: Path, topics: dict[str, str],
                  schemas: dict[str, tuple[str, bytes, str]] | None = None):
@@ -40,7 +39,9 @@ class BagWriter:
         self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="hk_bringup.bag")
         self.channels, self.counts = {}, {}
-        known = {**ROS_SCHEMAS, **(schemas or {})}
+        known = dict(schemas or {})
+        for name in set(topics.values()) - set(known):
+            known[name] = ("ros2msg", definition(name).encode(), "cdr")
         schema_ids = {t: self._writer.register_schema(t, known[t][0], known[t][1])
                       for t in sorted(set(topics.values()))}
         self.types = dict(topics)

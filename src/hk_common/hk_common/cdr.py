@@ -11,33 +11,6 @@ from functools import lru_cache
 
 _HEADER = b"\x00\x01\x00\x00"   # CDR, little endian
 
-# The ros2msg definitions of the types encoded here (a dependency after its separator line), as rosbag2's MCAP
-# and Foxglove's ros2msg schemas give them.
-FLOAT64_MULTI_ARRAY_DEFINITION = """\
-# Please look at the MultiArrayLayout message definition for documentation on the layout.
-MultiArrayLayout  layout
-float64[]         data
-================================================================================
-MSG: std_msgs/MultiArrayLayout
-MultiArrayDimension[] dim
-uint32 data_offset
-================================================================================
-MSG: std_msgs/MultiArrayDimension
-string label
-uint32 size
-uint32 stride
-"""
-CLOCK_DEFINITION = """\
-builtin_interfaces/Time clock
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-"""
-MESSAGE_DEFINITIONS = {"std_msgs/msg/Float64MultiArray": FLOAT64_MULTI_ARRAY_DEFINITION,
-                       "rosgraph_msgs/msg/Clock": CLOCK_DEFINITION}
-
-
 class CdrError(ValueError):
     """Bytes that are not a well-formed Float64MultiArray."""
 

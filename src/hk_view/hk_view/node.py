@@ -1,9 +1,9 @@
 """The live viewer: a Foxglove WebSocket server (foxglove-sdk) on the running graph. Open Foxglove, connect to
 ``ws://localhost:8765`` and import docs/foxglove_layout.json once.
 
-Every topic of the graph (the topic table, and /clock) is a channel carrying the ROS message's CDR bytes as they
-are on the wire (schema ros2msg), stamped with the simulated time of its step; ``scene``, ``trace`` and ``tf``
-carry the 3D scene in Foxglove's schemas (hk_view.scene). The server announces simulated time (capability
+Every topic of the graph (the topic table, /clock and /diagnostics) is a channel carrying the ROS message's CDR
+bytes as they are on the wire (schema ros2msg), stamped with the simulated time of its step; ``scene``, ``trace``
+and ``tf`` carry the 3D scene in Foxglove's schemas (hk_view.scene). The server announces simulated time (capability
 ``time``), so Foxglove's clock and plots run in simulated seconds.
 
 Off the step's path, as a display is: ``rate`` times a wall-clock second the viewer sends the newest message of
@@ -24,6 +24,7 @@ import threading
 from dataclasses import dataclass
 
 import foxglove
+from diagnostic_msgs.msg import DiagnosticArray
 from foxglove import Channel, Schema
 from foxglove.websocket import Capability
 from rclpy.clock import Clock as RosClock
@@ -36,6 +37,7 @@ from std_msgs.msg import Float64MultiArray
 from hk_common import cdr
 from hk_common.config import param, specs
 from hk_common.intra import destroy_raw_subscription, raw_subscription
+from hk_common.msg_definitions import definition
 from hk_common.node import HkNode
 from hk_common.node_params import NodeParams
 from hk_common.spin import spin_node
@@ -44,7 +46,9 @@ from hk_sim.config import SimConfig
 
 from .scene import SCHEMAS, SceneBuilder, schema_of
 
-CLOCK_TOPIC = "/clock"
+CLOCK_TOPIC, DIAGNOSTICS_TOPIC = "/clock", "/diagnostics"
+FLOAT_ARRAY, CLOCK_TYPE = "std_msgs/msg/Float64MultiArray", "rosgraph_msgs/msg/Clock"
+DIAGNOSTICS_TYPE = "diagnostic_msgs/msg/DiagnosticArray"
 ALWAYS = ("pose", "task")           # the scene is made from these
 VIEW_QOS = QoSProfile(reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST, depth=1)
 X, Y, YAW = (POSE.index(k) for k in ("x", "y", "yaw"))
@@ -96,13 +100,17 @@ class ViewerNode(HkNode):
         ns = self.get_namespace().rstrip("/")
         self.dt_ns = round(self.config.control_dt * 1e9)
         self.scene = SceneBuilder(self.config, self.task)
-        ros_schema = {name: Schema(name=name, encoding="ros2msg", data=text.encode())
-                      for name, text in cdr.MESSAGE_DEFINITIONS.items()}
+        ros_schema = {name: Schema(name=name, encoding="ros2msg", data=definition(name).encode())
+                      for name in (FLOAT_ARRAY, CLOCK_TYPE, DIAGNOSTICS_TYPE)}
         self.channels = {f"{ns}/{t}": Channel(f"{ns}/{t}", message_encoding="cdr",
-                                              schema=ros_schema["std_msgs/msg/Float64MultiArray"])
+                                              schema=ros_schema[FLOAT_ARRAY])
                          for t in self.topics}
         self.channels[CLOCK_TOPIC] = Channel(CLOCK_TOPIC, message_encoding="cdr",
-                                             schema=ros_schema["rosgraph_msgs/msg/Clock"])
+                                             schema=ros_schema[CLOCK_TYPE])
+        # The nodes' /diagnostics, a message a second each: every one is sent on, from a subscription of its own.
+        self.diagnostics = Channel(DIAGNOSTICS_TOPIC, message_encoding="cdr", schema=ros_schema[DIAGNOSTICS_TYPE])
+        self.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC,
+                                 lambda raw: self.diagnostics.log(raw, log_time=self.latest_ns), 50, raw=True)
         self.scene_channels = {}
         for name in SCHEMAS:
             schema_name, encoding, data = schema_of(name)
@@ -122,7 +130,7 @@ class ViewerNode(HkNode):
                                                 capabilities=[Capability.Time], server_listener=self.listener)
         except RuntimeError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: cannot serve on {host}:{port}: {err}") from None
-        served = list(self.channels) + [c.topic() for c in self.scene_channels.values()]
+        served = [*self.channels, DIAGNOSTICS_TOPIC] + [c.topic() for c in self.scene_channels.values()]
         self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}; channels: "
                                f"{', '.join(served)}")
         self.timer = None
