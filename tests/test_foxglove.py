@@ -66,14 +66,25 @@ def check_against_recording(client: Client, bag_dir) -> Counter:
     return seen
 
 
+def watching(port: int, proc, seconds: float) -> Client:
+    """A client that has connected to the run's viewer, subscribed to every channel and received for a while."""
+    wait_listening(port, proc)
+    client = Client(port)
+    assert set(client.wait_channels(len(CHANNELS))) == CHANNELS
+    client.subscribe_all()
+    client.receive(seconds)
+    return client
+
+
+def assert_every_channel(seen: Counter, at_least: int) -> None:
+    """Each channel that carries a message a step got at least ``at_least`` of them."""
+    assert all(seen[t] >= at_least for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
+
+
 def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_nothing(tmp_path):
     port = free_port()
     proc = start_graph(tmp_path, "--realtime", "--factor", "10", "--steps", "1600", "--foxglove", str(port))
-    wait_listening(port, proc)
-    first = Client(port)
-    assert set(first.wait_channels(len(CHANNELS))) == CHANNELS
-    first.subscribe_all()
-    first.receive(3.0)
+    first = watching(port, proc, 3.0)
     before = len(first.messages)
 
     # Garbage: bytes that are no WebSocket handshake, messages the protocol does not know, broken framing.
@@ -95,10 +106,7 @@ def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_no
         while time.monotonic() < deadline:
             bad.ws.recv(timeout=1)
     # A second client mid-run gets the world and the whole trace of the last minute at once.
-    second = Client(port)
-    assert set(second.wait_channels(len(CHANNELS))) == CHANNELS
-    second.subscribe_all()
-    second.receive(2.0)
+    second = watching(port, proc, 2.0)
     first.receive(2.0)
     first.close()
     second.close()
@@ -106,7 +114,7 @@ def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_no
 
     assert len(first.messages) > before + 100                # the first client went on receiving
     seen = check_against_recording(first, tmp_path / "bag")
-    assert all(seen[t] >= 30 for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
+    assert_every_channel(seen, 30)
     assert seen["/hk/h1_state"] >= 1 and seen["/hk/scene"] >= 1
     reporting = {s.name for t, _, p in first.messages if t == "/diagnostics"
                  for s in deserialize_message(p, DiagnosticArray).status}
@@ -127,25 +135,16 @@ def test_the_live_view_of_a_composed_graph(tmp_path):
     port = free_port()
     proc = start_graph(tmp_path, "--composed", "--realtime", "--factor", "10", "--steps", "900",
                        "--foxglove", str(port))
-    wait_listening(port, proc)
-    client = Client(port)
-    client.wait_channels(len(CHANNELS))
-    client.subscribe_all()
-    client.receive(4.0)
+    client = watching(port, proc, 4.0)
     client.close()
     assert proc.wait(timeout=120) == 0, proc.stderr.read()
-    seen = check_against_recording(client, tmp_path / "bag")
-    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
+    assert_every_channel(check_against_recording(client, tmp_path / "bag"), 20)
 
 
 def test_a_client_that_stops_reading_holds_no_lockstep_step(tmp_path):
     port = free_port()
     proc = start_graph(tmp_path, "--steps", "2500", "--foxglove", str(port))
-    wait_listening(port, proc)
-    client = Client(port)
-    client.wait_channels(len(CHANNELS))
-    client.subscribe_all()
-    client.receive(0.5)
+    client = watching(port, proc, 0.5)
     assert client.messages
     # Reads nothing more until the run is over: its queue fills, the server's backlog for it overflows.
     assert proc.wait(timeout=150) == 0, proc.stderr.read()
@@ -166,19 +165,14 @@ def test_the_viewer_on_its_own_against_a_running_graph(tmp_path):
                                "--params-file", str(tmp_path / "config.yaml"), "-p", f"port:={port}"],
                               env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        wait_listening(port, viewer)
-        client = Client(port)
-        client.wait_channels(len(CHANNELS))
-        client.subscribe_all()
-        client.receive(5.0)
+        client = watching(port, viewer, 5.0)
         client.close()
     finally:
         viewer.send_signal(signal.SIGINT)
         log = viewer.communicate(timeout=30)[0]
     assert proc.wait(timeout=120) == 0, proc.stderr.read()
     assert "reads /hk/pose, /hk/task" in log, log
-    seen = check_against_recording(client, tmp_path / "bag")
-    assert all(seen[t] >= 20 for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
+    assert_every_channel(check_against_recording(client, tmp_path / "bag"), 20)
 
 
 def test_a_port_in_use_is_refused_before_anything_starts(tmp_path):
