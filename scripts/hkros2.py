@@ -30,6 +30,7 @@ from pathlib import Path
 import yaml
 
 from hk_common.discovery import configure_discovery
+from hk_common.service_call import ServiceTimeout, call_idempotent
 
 
 def parse_args(argv=None):
@@ -99,18 +100,11 @@ class Cli:
             self.executor.spin_once(timeout_sec=0.02)
 
     def call(self, srv_type, name, request):
-        client = self.node.create_client(srv_type, name)
-        end = time.monotonic() + self.timeout
-        while not client.service_is_ready():          # (rclpy's wait_for_service looks only every 0.25 s)
-            if time.monotonic() > end:
-                raise SystemExit(f"no such node or service: {name}")
-            self.executor.spin_once(timeout_sec=0.01)
-        future = client.call_async(request)
-        while not future.done() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
-        if not future.done():
-            raise SystemExit(f"{name} did not answer within {self.timeout} s")
-        return future.result()
+        try:
+            return call_idempotent(self.node.create_client(srv_type, name), request,
+                                   lambda s: self.executor.spin_once(timeout_sec=s), self.timeout)
+        except ServiceTimeout as e:
+            raise SystemExit(str(e)) from None
 
     # -- node ----------------------------------------------------------------------------------------------------
     def node_list(self):

@@ -97,6 +97,7 @@ class Probe:
         self.executor.add_node(self.node)
         self.messages: dict[str, list] = {}
         self.subs: dict[str, object] = {}
+        self.clients: dict[str, object] = {}      # one per service: each new client is discovered anew
         self.last_step = -1
 
     def listen(self, topic: str) -> None:
@@ -123,15 +124,13 @@ class Probe:
         while time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.02)
 
-    def call(self, srv_type, name: str, request, timeout: float = 10.0):
-        client = self.node.create_client(srv_type, name)
-        assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
-        future = client.call_async(request)
-        end = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
-        assert future.done(), f"service {name} did not answer"
-        return future.result()
+    def call(self, srv_type, name: str, request, timeout: float = 20.0):
+        """The service's answer (the request is sent again if an answer is lost: hk_common.service_call)."""
+        from hk_common.service_call import call_idempotent
+        client = self.clients.get(name)
+        if client is None:
+            client = self.clients[name] = self.node.create_client(srv_type, name)
+        return call_idempotent(client, request, lambda s: self.executor.spin_once(timeout_sec=s), timeout)
 
     def close(self) -> None:
         import rclpy
