@@ -26,7 +26,7 @@ from hk_h1.homeokinetic import Homeokinetic, HomeokineticConfig
 from hk_prepost.framework import Framework, PrePost
 from hk_sim.bullet import p
 from hk_sim.config import SimConfig
-from hk_sim.world import Simulator, drive
+from hk_sim.world import Simulator
 
 BENCHES = {}
 RESULTS: dict = {}
@@ -70,12 +70,12 @@ def simulator(args) -> dict:
         # checks, defect, noise and observation.
         sim.reset(0)
         for c in cmds:
-            drive(sim.client, sim.contacts, [v * cfg.wheel_speed for v in c], cfg.substeps)
+            sim.body.actuate(c)
 
     def bullet():
         sim.reset(0)
         for c in cmds:
-            sim.contacts.set_targets([v * cfg.wheel_speed for v in c])
+            sim.body.contacts.set_targets([v * cfg.wheel_speed for v in c])
             for _ in range(cfg.substeps):
                 p.stepSimulation(physicsClientId=sim.client)
 

@@ -31,9 +31,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hk_h2.goal_controller import side_b
+from hk_h2.goal_controller import action_b, side_b
 from hk_h2.policy import observation
-from hk_h2.task import angle_reward, goal_in_robot_frame, motion_angle
+from hk_h2.task import angle_reward, goal_in_robot_frame, motion_angle, motion_direction
 
 from .batch import Run
 from .params import ExperimentConfig, load_experiment
@@ -74,7 +74,7 @@ class GoalEnv(gym.Env):
         self.motors = config.motors
         h2 = config.h2
         self.tick = h2.tick_steps
-        self.b_actions = np.reshape(h2.b_actions, (3, len(self.motors)))
+        self.b_actions = action_b(h2.b_actions, self.motors)
         n = {"sides": 2, "wheels": len(self.motors)}.get(action)
         self.action_space = (spaces.Discrete(3) if action == "discrete" else
                              spaces.Box(h2.b_low, h2.b_high, shape=(n,), dtype=np.float64))
@@ -146,11 +146,12 @@ class GoalEnv(gym.Env):
 
     def _observation(self) -> np.ndarray:
         obs = self.run.obs
-        return observation(obs.pose, obs.wheel, self.goals[self.run.referee.active])
+        return observation(obs.pose, obs.wheel, self.goals[self.run.referee.active], self.cfg.h2.motion_sensor)
 
     def _alphas(self) -> np.ndarray:
         obs = self.run.obs
-        return np.array([motion_angle(*goal_in_robot_frame(obs.pose, g), obs.wheel[0]) for g in self.goals])
+        direction = motion_direction(obs.wheel, self.cfg.h2.motion_sensor)
+        return np.array([motion_angle(*goal_in_robot_frame(obs.pose, g), direction) for g in self.goals])
 
     def _distance(self, goal) -> float:
         x, y, _ = self.run.obs.pose

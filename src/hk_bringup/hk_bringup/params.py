@@ -30,7 +30,6 @@ from hk_h1.homeokinetic import HomeokineticConfig
 from hk_h2.config import H2Config, H2NodeParams
 from hk_prepost.config import PrePostConfig
 from hk_sim.config import SimConfig, SimNodeParams
-from hk_sim.robot import WHEEL_NAMES
 
 # Section (node name) -> the core configuration it holds (hk_h1: of the default controller, or of the one
 # its 'controller' key names), and the node's own parameters.
@@ -64,7 +63,7 @@ class ExperimentConfig:
     @property
     def motors(self) -> tuple[str, ...]:
         """The robot's motor names, as the simulated body defines them."""
-        return WHEEL_NAMES
+        return self.sim.motors
 
     @property
     def steps(self) -> int:

@@ -7,11 +7,12 @@ from hk_common.config import ConfigError, param
 from hk_common.node_params import NodeParams
 
 from .controller import Controller
+from .cpg import Cpg
 from .dep import Dep
 from .homeokinetic import Homeokinetic
 from .sox import Sox
 
-CONTROLLERS: dict[str, type[Controller]] = {"homeokinetic": Homeokinetic, "sox": Sox, "dep": Dep}
+CONTROLLERS: dict[str, type[Controller]] = {"homeokinetic": Homeokinetic, "sox": Sox, "dep": Dep, "cpg": Cpg}
 
 
 def controller_class(name) -> type[Controller]:

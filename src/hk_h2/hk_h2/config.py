@@ -26,7 +26,8 @@ class H2Config:
     decay_exploration: float = param(0.5, "exploration at the start of the decay", lo=0.0, hi=1.0)
     q_prior: float = param(1.0, "initial Q on the diagonal (goal left -> turn left, ...)")
     b_actions: tuple[float, ...] = param(PAPER_B_ACTIONS, "paradigm p: b vector of each action (left, straight, "
-                                         "right), one factor per motor in the robot's order (Nimm4: FL, FR, RL, RR)",
+                                         "right), one factor per motor in the robot's order (Nimm4: FL, FR, RL, RR), "
+                                         "or two, b_left and b_right, that every motor of that side shares",
                                          multiple_of=3, lo=0.0, lo_open=True, read_only=True)
     motor_actions: tuple[float, ...] = param(PAPER_MOTOR_ACTIONS, "paradigm m: motor commands of each action",
                                              multiple_of=3, lo=-1.0, hi=1.0, read_only=True)
@@ -34,6 +35,9 @@ class H2Config:
                                   lo=0.0, hi=1.0, lo_open=True)
     steering_full_angle: float = param(45.0, "paradigm s: goal angle in degrees from which steering is full",
                                        lo=0.0, hi=180.0, lo_open=True)
+    motion_sensor: int = param(0, "the sensor whose sign tells forward from backward motion (the goal angle is "
+                               "taken from the direction of motion; Nimm4: 0, the front left wheel); -1: the "
+                               "robot only moves forward (the hexapod's CPG)", lo=-1, read_only=True)
     learning: bool = param(True, "learn; false tests the loaded (or prior) tables greedily throughout",
                            read_only=True)
     b_low: float = param(0.5, "continuous b (paradigm c, the Gymnasium environment): its lower bound", lo=0.0,
@@ -50,11 +54,18 @@ class H2Config:
             raise ConfigError("'b_low' must be below 'b_high'")
 
     def check_motors(self, motors: int) -> None:
-        """ConfigError unless each action has one entry per motor of a robot with ``motors`` motors."""
-        for key in ("b_actions", "motor_actions"):
-            if len(getattr(self, key)) != 3 * motors:
-                raise ConfigError(f"'{key}' must have 3 x {motors} entries (three actions, one per motor of the "
-                                  f"robot), got {len(getattr(self, key))}")
+        """ConfigError unless the actions the paradigm uses fit a robot with ``motors`` motors: b per motor or
+        per side, motor commands per motor."""
+        if PARADIGMS[self.paradigm].h2_output == "motor_commands":
+            if len(self.motor_actions) != 3 * motors:
+                raise ConfigError(f"'motor_actions' must have 3 x {motors} entries (three actions, one per motor "
+                                  f"of the robot), got {len(self.motor_actions)}")
+        elif len(self.b_actions) not in (3 * motors, 3 * 2):
+            raise ConfigError(f"'b_actions' must have 3 x {motors} entries (three actions, one per motor of the "
+                              f"robot) or 3 x 2 (b_left, b_right), got {len(self.b_actions)}")
+        if self.motion_sensor >= motors:
+            raise ConfigError(f"'motion_sensor' = {self.motion_sensor} is no sensor of the robot (0..{motors - 1},"
+                              f" or -1)")
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from hk_common.topics import sides
 from .config import H2Config
 from .policy import SHIPPED_POLICY, LinearPolicy, observation
 from .qlearning import QTable
-from .task import angle_reward, angle_state, goal_in_robot_frame, motion_angle
+from .task import angle_reward, angle_state, goal_in_robot_frame, motion_angle, motion_direction
 
 FIXED = {s.name for s in specs(H2Config) if s.read_only}
 
@@ -51,8 +51,8 @@ class GoalController:
         if tables is not None and len(tables) != n:
             raise ConfigError(f"{len(tables)} Q-tables given for {n} goals")
         self.tables = tables or [QTable(prior=cfg.q_prior) for _ in range(n)]
-        self.b_actions = np.reshape(cfg.b_actions, (3, len(motors)))
-        self.motor_actions = np.reshape(cfg.motor_actions, (3, len(motors)))
+        self.b_actions = action_b(cfg.b_actions, self.motors)
+        self.motor_actions = np.reshape(cfg.motor_actions, (3, -1))
         self.alpha = np.zeros(n)
         self.old_alpha = np.zeros(n)
         self.old_state: np.ndarray | None = None
@@ -96,16 +96,17 @@ class GoalController:
     def _tick(self, step: int, pose, wheel) -> None:
         cfg = self.cfg
         if self.policy is not None:
-            self.b_held = side_b(self.policy.act(observation(pose, wheel, self.goals[self.active])), self.motors)
+            obs = observation(pose, wheel, self.goals[self.active], cfg.motion_sensor)
+            self.b_held = side_b(self.policy.act(obs), self.motors)
             return
-        wheel0 = wheel[0]
+        direction = motion_direction(wheel, cfg.motion_sensor)
         if cfg.learning and self.kind.policy == "q_learning":
             self.rate, self.explore = self.schedule.rates(step, cfg.learning_rate, cfg.exploration,
                                                           cfg.decay_exploration)
         else:
             self.rate, self.explore = 0.0, 0.0
         for i, goal in enumerate(self.goals):
-            self.alpha[i] = motion_angle(*goal_in_robot_frame(pose, goal), wheel0)
+            self.alpha[i] = motion_angle(*goal_in_robot_frame(pose, goal), direction)
         states = np.array([angle_state(a, cfg.state_threshold) for a in self.alpha])
         rewards = [angle_reward(a, o, cfg.reward_on_target, cfg.reward_drift)
                    for a, o in zip(self.alpha, self.old_alpha)]
@@ -132,6 +133,14 @@ def steering_b(alpha: float, min_b: float, full_angle: float, motors) -> np.ndar
     """b of the steering rule: the motors on the goal's side (alpha < 0: left) slowed in proportion to |alpha|."""
     slowed = 1.0 - (1.0 - min_b) * min(1.0, abs(alpha) / full_angle)
     return side_b((slowed, 1.0) if alpha < 0 else (1.0, slowed), motors)
+
+
+def action_b(b_actions, motors) -> np.ndarray:
+    """The b per motor of each of the three actions, given per motor or per side (b_left, b_right)."""
+    per_action = np.reshape(b_actions, (3, -1))
+    if per_action.shape[1] == len(motors):
+        return per_action
+    return np.array([side_b(sides_b, motors) for sides_b in per_action])
 
 
 def side_b(b_sides, motors) -> np.ndarray:

@@ -22,7 +22,7 @@ import numpy as np
 
 from hk_common.config import ConfigError
 
-from .task import goal_in_robot_frame, motion_angle
+from .task import goal_in_robot_frame, motion_angle, motion_direction
 
 # The policy shipped with the package: trained by scripts/train_h2.py (see its "trained" entry).
 SHIPPED_POLICY = Path(__file__).with_name("policies") / "linear_sides.json"
@@ -32,10 +32,11 @@ def observation_labels(motors) -> tuple[str, ...]:
     return ("goal_angle", "goal_distance", *(f"wheel_{m}" for m in motors))
 
 
-def observation(pose, wheel, goal) -> np.ndarray:
-    """The observation of a robot at ``pose`` (x, y, yaw) with wheel sensors ``wheel`` towards ``goal``."""
+def observation(pose, wheel, goal, motion_sensor: int = 0) -> np.ndarray:
+    """The observation of a robot at ``pose`` (x, y, yaw) with wheel sensors ``wheel`` towards ``goal`` (the goal
+    angle from the direction of motion that sensor ``motion_sensor`` tells: hk_h2.task.motion_direction)."""
     forward, right = goal_in_robot_frame(pose, goal)
-    alpha = motion_angle(forward, right, wheel[0])
+    alpha = motion_angle(forward, right, motion_direction(wheel, motion_sensor))
     return np.array([alpha / 180.0, math.hypot(forward, right), *wheel], dtype=float)
 
 

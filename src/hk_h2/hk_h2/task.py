@@ -18,10 +18,17 @@ def goal_in_robot_frame(pose, goal) -> tuple[float, float]:
     return c * dx + s * dy, s * dx - c * dy
 
 
-def motion_angle(forward: float, right: float, wheel0: float) -> float:
+def motion_direction(sensors, motion_sensor: int) -> float:
+    """What tells forward from backward motion by its sign: sensor ``motion_sensor``, or +1 for a robot that only
+    moves forward (motion_sensor -1)."""
+    return sensors[motion_sensor] if motion_sensor >= 0 else 1.0
+
+
+def motion_angle(forward: float, right: float, direction: float) -> float:
     """Angle in degrees between the direction of motion and the goal, in (-180, 180]; negative = left.
 
-    The direction of motion is forward or backward by the sign of wheel 0's velocity. For a goal behind the
+    The direction of motion is forward or backward by the sign of ``direction`` (the authors': wheel 0's
+    velocity; H2's motion_sensor). For a goal behind the
     direction of motion the authors' code maps a0 <= 0 to -180 - a0; we map a0 < 0 so that a goal straight
     behind is +180, inside the range that code itself states.
     """
@@ -30,7 +37,7 @@ def motion_angle(forward: float, right: float, wheel0: float) -> float:
         a0 = 0.0 if right == 0.0 else math.copysign(90.0, right)
     else:
         a0 = s_f * math.degrees(math.atan(right / forward))
-    if sign(wheel0) == s_f:
+    if sign(direction) == s_f:
         return a0
     return -180.0 - a0 if a0 < 0 else 180.0 - a0
 

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 from hk_common.config import ConfigError, param
 from hk_common.node_params import NodeParams
 
+from .bodies import BODIES
+
 # The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
 # centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
 PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3.0, 0.0, 10.0, 2.0, 3.0)
@@ -13,6 +15,8 @@ PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3
 
 @dataclass(frozen=True)
 class SimConfig:
+    robot: str = param("nimm4", "the simulated body: nimm4 (the paper's four wheels) or hexapod (six legs, "
+                       "docs/hexapod.md)", choices=tuple(BODIES), read_only=True)
     physics_dt: float = param(0.01, "physics step in s", lo=0.0, hi=0.1, lo_open=True)
     substeps: int = param(10, "physics steps per control step", lo=1, hi=1000)
     arena_size: float = param(32.0, "inner side of the square arena in m", lo=2.0, hi=1000.0)
@@ -26,8 +30,8 @@ class SimConfig:
     start_x: float = param(0.0, "start position x in m")
     start_y: float = param(0.0, "start position y in m")
     start_yaw: float = param(0.0, "start heading in rad (0 = facing +x)", lo=-3.2, hi=3.2)
-    wheel_speed: float = param(15.0, "wheel rate in rad/s per unit command", lo=0.0, hi=1000.0, lo_open=True)
-    max_torque: float = param(1.5, "torque limit of the wheels' velocity motors in N m", lo=0.0, hi=1000.0,
+    wheel_speed: float = param(15.0, "nimm4: wheel rate in rad/s per unit command", lo=0.0, hi=1000.0, lo_open=True)
+    max_torque: float = param(1.5, "nimm4: torque limit of the wheels' velocity motors in N m", lo=0.0, hi=1000.0,
                               lo_open=True)
     # Contact friction as LpzRobots sets it (docs/physics.md): mu = roughness_1 * roughness_2 and
     # slip = slip_1 + slip_2 for each pair; the wheels are rubber, chassis, ground and walls the default substance.
@@ -37,11 +41,17 @@ class SimConfig:
                                      lo=0.0, hi=100.0)
     surface_slip: float = param(0.01, "force-dependent slip of chassis, ground and walls in m/s per N "
                                 "(LpzRobots default: 0.01)", lo=0.0, hi=10.0, lo_open=True)
-    noise_strength: float = param(0.05, "coloured wheel-sensor noise strength sigma (0 = exact)", lo=0.0, hi=10.0)
+    servo_torque: float = param(20.0, "hexapod: torque limit of the joints' servos in N m", lo=0.0, hi=1000.0,
+                                lo_open=True)
+    swing_range: float = param(0.5, "hexapod: swing joint angle in rad at command 1", lo=0.0, hi=1.5,
+                               lo_open=True)
+    lift_range: float = param(0.3, "hexapod: lift joint angle in rad at command 1", lo=0.0, hi=1.5, lo_open=True)
+    noise_strength: float = param(0.05, "coloured sensor noise strength sigma (0 = exact)", lo=0.0, hi=10.0)
     noise_tau: float = param(0.1, "noise colour: n += sqrt(tau) sigma U(-1,1) - tau n", lo=0.0, hi=1.0,
                              lo_open=True)
-    defect_time: float = param(-1.0, "time in s from which motor 1 (front right) is inverted; negative = never")
-    defect_motor: int = param(1, "index of the motor the defect inverts (0 FL, 1 FR, 2 RL, 3 RR)", lo=0, hi=3)
+    defect_time: float = param(-1.0, "time in s from which the defect_motor is inverted; negative = never")
+    defect_motor: int = param(1, "index of the motor the defect inverts, command and sensor (nimm4: 0 FL, 1 FR, "
+                              "2 RL, 3 RR; hexapod: 0-5 the swing joints of fl, fr, ml, mr, hl, hr)", lo=0)
 
     @property
     def control_dt(self) -> float:
@@ -66,7 +76,15 @@ class SimConfig:
         oh = self.obstacle_height
         return walls + [((cx, cy, oh / 2), (sx / 2, sy / 2, oh / 2)) for cx, cy, sx, sy in self.obstacle_boxes]
 
+    @property
+    def motors(self) -> tuple[str, ...]:
+        """The robot's motor names, as its body defines them."""
+        return BODIES[self.robot].MOTORS
+
     def validate(self) -> None:
+        if self.defect_motor >= len(self.motors):
+            raise ConfigError(f"'defect_motor' = {self.defect_motor} is no motor of the {self.robot} (0.."
+                              f"{len(self.motors) - 1})")
         half = self.arena_size / 2
         if abs(self.start_x) >= half or abs(self.start_y) >= half:
             raise ConfigError(f"'start_x/start_y': the start at ({self.start_x:g}, {self.start_y:g}) lies outside "

@@ -20,8 +20,7 @@ from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
 
 from .config import SimConfig, SimNodeParams
-from .robot import WHEEL_NAMES
-from .world import WHEELS, CommandError, Simulator
+from .world import CommandError, Simulator
 
 RUNTIME_KEYS = {"defect_time"}
 
@@ -32,9 +31,9 @@ class SimNode(HkNode):
         super().__init__("hk_sim", SimConfig, SimNodeParams, task=True, fixed=fixed, **kwargs)
         try:
             self.task.check_inside(self.config.arena_size / 2)
-            if self.params.motors != WHEEL_NAMES:
-                raise ConfigError(f"'motors' must name the body's motors {list(WHEEL_NAMES)}, got "
-                                  f"{list(self.params.motors)}")
+            if self.params.motors != self.config.motors:
+                raise ConfigError(f"'motors' must name the {self.config.robot}'s motors "
+                                  f"{list(self.config.motors)}, got {list(self.params.motors)}")
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
         self.sim = Simulator(self.config, self.task.goal_points, gui=self.params.gui)
@@ -126,7 +125,7 @@ class SimNode(HkNode):
             return
         if self.latest is None or self.latest[0] != self.obs.step:
             self.misses += 1      # no command for this step yet: hold the last one
-        command = self.latest[1] if self.latest is not None else [0.0] * WHEELS
+        command = self.latest[1] if self.latest is not None else [0.0] * len(self.config.motors)
         self.advance(command)
 
     def close(self) -> None:

@@ -16,7 +16,6 @@ from hk_common.task import TaskConfig
 
 from .bullet import p
 from .config import SimConfig
-from .robot import RIDE_HEIGHT
 from .world import Simulator
 
 TRAIL_STEPS = 600          # the trace shows the last minute
@@ -67,7 +66,7 @@ def render_video(path: Path, cfg: SimConfig, task: TaskConfig, poses: np.ndarray
             ring_px = float(np.ptp(camera.pixels(np.array([[0.0, 0.0], [task.reach_radius, 0.0]]))[:, 0]))
             for k in range(0, len(poses), every):
                 x, y, yaw = poses[k]
-                p.resetBasePositionAndOrientation(sim.robot, (x, y, RIDE_HEIGHT),
+                p.resetBasePositionAndOrientation(sim.robot, (x, y, sim.body_class.RIDE_HEIGHT),
                                                   p.getQuaternionFromEuler((0, 0, yaw)), physicsClientId=sim.client)
                 img = camera.render(sim.client)
                 draw = ImageDraw.Draw(img)

@@ -1,4 +1,5 @@
-"""The simulator core: the Nimm4 robot in the arena, stepped by wheel commands. Imports no rclpy.
+"""The simulator core: a robot (the Nimm4, or the body the `robot` key names: hk_sim.bodies) in the arena,
+stepped by motor commands. Imports no rclpy.
 
 ``reset(seed)`` and ``step(commands)`` are the whole API; the batch runner and the ROS node both use it, so they
 produce the same observations for the same seed and commands.
@@ -12,17 +13,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arena import build_arena
+from .bodies import body_class
 from .bullet import p
 from .config import SimConfig
-from .contact import SlipContacts, Surface
 from .noise import ColouredNoise
-from .robot import WHEEL_NAMES, build_robot
-
-WHEELS = len(WHEEL_NAMES)
 
 
 class CommandError(ValueError):
-    """A wheel command vector has the wrong length or non-finite entries."""
+    """A motor command vector has the wrong length or non-finite entries."""
 
 
 @dataclass(frozen=True)
@@ -30,7 +28,8 @@ class Observation:
     """What the robot senses after a control step (``step`` counts control steps since reset)."""
     step: int
     time: float              # simulated time in s
-    wheel: np.ndarray        # x^R: the four wheel rates / wheel_speed, with noise and the defect applied
+    wheel: np.ndarray        # x^R: one sensor per motor (Nimm4: wheel rate / wheel_speed; hexapod: joint angle /
+                             # its range), with noise and the defect applied
     pose: np.ndarray         # x, y in m, yaw in rad (world frame, exact)
     velocity: np.ndarray     # vx, vy in m/s (world frame), yaw rate in rad/s (exact)
     contact: bool            # the robot touches a wall or an obstacle
@@ -41,27 +40,19 @@ class Observation:
         return [self.time, *self.pose, *self.velocity, float(self.contact), float(self.defect)]
 
 
-def check_commands(commands) -> list[float]:
-    """The commands, one per wheel, as floats clipped to [-1, 1]; CommandError if malformed. (Plain floats: this
-    runs at every control step and numpy costs more than it saves on four numbers.)"""
+def check_commands(commands, motors) -> list[float]:
+    """The commands, one per motor (named ``motors``), as floats clipped to [-1, 1]; CommandError if malformed.
+    (Plain floats: this runs at every control step and numpy costs more than it saves on a few numbers.)"""
+    n = len(motors)
     try:
         values = [float(v) for v in commands]
     except (TypeError, ValueError):
-        raise CommandError(f"expected {WHEELS} numeric wheel commands, got {commands!r}") from None
-    if len(values) != WHEELS:
-        raise CommandError(f"expected {WHEELS} wheel commands ({', '.join(WHEEL_NAMES)}), got {len(values)}")
+        raise CommandError(f"expected {n} numeric motor commands, got {commands!r}") from None
+    if len(values) != n:
+        raise CommandError(f"expected {n} motor commands ({', '.join(motors)}), got {len(values)}")
     if not all(map(math.isfinite, values)):
-        raise CommandError(f"wheel commands must be finite, got {values}")
+        raise CommandError(f"motor commands must be finite, got {values}")
     return [min(1.0, max(-1.0, v)) for v in values]
-
-
-def drive(client: int, contacts: SlipContacts, target_rates: list[float], substeps: int) -> None:
-    """Step the physics ``substeps`` times with the wheel motors holding ``target_rates`` (rad/s), each within its
-    torque limit, and every contact's friction applied before each physics step."""
-    contacts.set_targets(target_rates)
-    for _ in range(substeps):
-        contacts.apply()
-        p.stepSimulation(physicsClientId=client)
 
 
 class Simulator:
@@ -73,9 +64,10 @@ class Simulator:
         if gui and not os.environ.get("DISPLAY"):
             raise RuntimeError("the pybullet GUI needs a display (DISPLAY is not set); run headless instead")
         self.client = p.connect(p.GUI if gui else p.DIRECT)
-        self._joints = list(range(WHEELS))
-        self._zeros = [0.0] * WHEELS
-        self._defect_sign = [-1.0 if i == self.cfg.defect_motor else 1.0 for i in range(WHEELS)]
+        self.body_class = body_class(self.cfg.robot)
+        self.motors = self.body_class.MOTORS
+        self._defect_sign = [-1.0 if i == self.cfg.defect_motor else 1.0 for i in range(len(self.motors))]
+        self.body = None
         self.robot = self.ground = -1
         self.step_count = 0
 
@@ -87,22 +79,20 @@ class Simulator:
         p.setGravity(0, 0, -9.81, physicsClientId=c)
         p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0, physicsClientId=c)
         self.ground = build_arena(c, cfg, self.goals)
-        self.robot = build_robot(c, cfg.start_x, cfg.start_y, cfg.start_yaw)
-        self.contacts = SlipContacts(c, self.robot, WHEELS, wheel=Surface(
-            cfg.wheel_roughness * cfg.surface_roughness, cfg.wheel_slip + cfg.surface_slip), body=Surface(
-            cfg.surface_roughness ** 2, 2 * cfg.surface_slip), dt=cfg.physics_dt, max_torque=cfg.max_torque)
-        self.contacts.set_targets(self._zeros)
-        self.noise = ColouredNoise(WHEELS, cfg.noise_strength, cfg.noise_tau, np.random.default_rng(seed))
+        self.body = self.body_class(c, cfg)
+        self.robot = self.body.id
+        self.noise = ColouredNoise(len(self.motors), cfg.noise_strength, cfg.noise_tau, np.random.default_rng(seed))
         self.step_count = 0
         return self._observe(self._defect_active())
 
     def step(self, commands) -> Observation:
-        """Apply wheel commands in [-1, 1] (clipped; FL, FR, RL, RR) for one control step."""
-        cmd = check_commands(commands)
+        """Apply motor commands in [-1, 1] (clipped; in the body's motor order, Nimm4: FL, FR, RL, RR) for one
+        control step. The defect inverts one motor's command and its sensor."""
+        if self.body is None:
+            raise RuntimeError("Simulator.step: reset(seed) it first")
+        cmd = check_commands(commands, self.motors)
         defect = self._defect_active()
-        speed = self.cfg.wheel_speed
-        targets = [c * speed * s for c, s in zip(cmd, self._defect_sign)] if defect else [c * speed for c in cmd]
-        drive(self.client, self.contacts, targets, self.cfg.substeps)
+        self.body.actuate([c * s for c, s in zip(cmd, self._defect_sign)] if defect else cmd)
         self.step_count += 1
         return self._observe(defect)
 
@@ -127,12 +117,8 @@ class Simulator:
 
     def _observe(self, defect: bool) -> Observation:
         c = self.client
-        speed = self.cfg.wheel_speed
-        states = p.getJointStates(self.robot, self._joints, physicsClientId=c)
-        if defect:
-            wheel = np.array([st[1] * sign / speed for st, sign in zip(states, self._defect_sign)])
-        else:
-            wheel = np.array([st[1] / speed for st in states])
+        sensed = self.body.sense()
+        wheel = np.array([v * sign for v, sign in zip(sensed, self._defect_sign)] if defect else sensed)
         wheel += self.noise.sample()
         (x, y, _), orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
         (vx, vy, _), (_, _, wz) = p.getBaseVelocity(self.robot, physicsClientId=c)

@@ -53,7 +53,7 @@ def test_contacts_slip_like_ode_viscously_and_without_stiction():
         push = 6.0                                   # N sideways; 4 mu N is about 280 N
         for _ in range(200):
             p.applyExternalForce(sim.robot, -1, (0, push, 0), (0, 0, 0), p.LINK_FRAME, physicsClientId=sim.client)
-            sim.contacts.apply()
+            sim.body.contacts.apply()
             p.stepSimulation(physicsClientId=sim.client)
         y1 = p.getBasePositionAndOrientation(sim.robot, physicsClientId=sim.client)[0][1]
         # Four wheel contacts share the push, each sliding at k F with k = 0.01 m/s per N: 0.015 m/s for 2 s.
@@ -180,7 +180,7 @@ def test_commands_are_clipped_and_bad_ones_rejected():
         assert math.hypot(*obs.velocity[:2]) == pytest.approx(2.5, rel=0.1)
         with pytest.raises(CommandError, match="finite"):
             sim.step([0, float("nan"), 0, 0])
-        with pytest.raises(CommandError, match="4 wheel commands"):
+        with pytest.raises(CommandError, match="4 motor commands"):
             sim.step([0, 0, 0])
 
 

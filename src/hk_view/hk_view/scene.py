@@ -37,8 +37,8 @@ from foxglove.messages import (
 )
 
 from hk_common.task import TaskConfig
+from hk_sim import hexapod, robot
 from hk_sim.config import SimConfig
-from hk_sim.robot import BODY_LENGTH, BODY_RADIUS, RIDE_HEIGHT, WHEEL_OFFSETS, WHEEL_RADIUS
 
 SCENE, TRACE, TF = "scene", "trace", "tf"
 SCHEMAS = {SCENE: SceneUpdate, TRACE: SceneUpdate, TF: FrameTransforms}     # topic -> its Foxglove message type
@@ -53,6 +53,26 @@ PATH = Color(r=0.15, g=0.35, b=0.9, a=1.0)
 TEXT = Color(r=0.0, g=0.0, b=0.0, a=1.0)
 NO_TURN = Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
 WHEEL_AXLE = Quaternion(x=math.sqrt(0.5), y=0.0, z=0.0, w=math.sqrt(0.5))    # a cylinder's axis along y
+
+
+def robot_parts(name: str) -> dict:
+    """The primitives that draw robot ``name`` (the `robot` key) in its own frame, joints at zero."""
+    if name == "hexapod":
+        h = hexapod
+        sx, sy, sz = h.BODY_SIZE
+        legs = [CubePrimitive(pose=_pose(x, side * (h.HIP_Y + h.LEG_REACH / 2), h.RIDE_HEIGHT - h.LEG_DROP / 2),
+                              size=Vector3(x=0.05, y=h.LEG_REACH, z=h.LEG_DROP), color=WHEEL)
+                for x, side in zip(h.LEG_X, (1.0, -1.0) * 3)]
+        return {"cubes": [CubePrimitive(pose=_pose(0.0, 0.0, h.RIDE_HEIGHT), size=Vector3(x=sx, y=sy, z=sz),
+                                        color=BODY), *legs], "top": h.RIDE_HEIGHT + sz / 2}
+    r = robot
+    return {"cubes": [CubePrimitive(pose=_pose(0.0, 0.0, r.RIDE_HEIGHT), size=Vector3(
+                x=r.BODY_LENGTH + 2 * r.BODY_RADIUS, y=2 * r.BODY_RADIUS, z=2 * r.BODY_RADIUS), color=BODY)],
+            "cylinders": [CylinderPrimitive(pose=_pose(wx, wy, r.RIDE_HEIGHT + wz, WHEEL_AXLE),
+                                            size=Vector3(x=2 * r.WHEEL_RADIUS, y=2 * r.WHEEL_RADIUS, z=0.1),
+                                            bottom_scale=1.0, top_scale=1.0, color=WHEEL)
+                          for wx, wy, wz in r.WHEEL_OFFSETS],
+            "top": r.RIDE_HEIGHT + r.BODY_RADIUS}
 
 
 def schema_of(topic: str):
@@ -173,15 +193,10 @@ class SceneBuilder:
                                              bottom_scale=1.0, top_scale=1.0, color=TEXT)],
                 texts=[TextPrimitive(pose=_pose(gx, gy, 0.9), billboard=True, font_size=14.0, scale_invariant=True,
                                      color=TEXT, text=f"goal {i}" + (" (active)" if active else ""))]))
-        body_length = BODY_LENGTH + 2 * BODY_RADIUS
-        robot = SceneEntity(
-            timestamp=t, frame_id=ROBOT_FRAME, id="robot", frame_locked=True,
-            cubes=[CubePrimitive(pose=_pose(0.0, 0.0, RIDE_HEIGHT),
-                                 size=Vector3(x=body_length, y=2 * BODY_RADIUS, z=2 * BODY_RADIUS), color=BODY)],
-            cylinders=[CylinderPrimitive(pose=_pose(wx, wy, RIDE_HEIGHT + wz, WHEEL_AXLE),
-                                         size=Vector3(x=2 * WHEEL_RADIUS, y=2 * WHEEL_RADIUS, z=0.1),
-                                         bottom_scale=1.0, top_scale=1.0, color=WHEEL)
-                       for wx, wy, wz in WHEEL_OFFSETS],
-            arrows=[ArrowPrimitive(pose=_pose(0.0, 0.0, RIDE_HEIGHT + BODY_RADIUS + 0.05), shaft_length=0.6,
-                                   shaft_diameter=0.08, head_length=0.25, head_diameter=0.2, color=PATH)])
-        return [arena, *goals, robot]
+        parts = robot_parts(self.sim.robot)
+        top = parts.pop("top")
+        body = SceneEntity(
+            timestamp=t, frame_id=ROBOT_FRAME, id="robot", frame_locked=True, **parts,
+            arrows=[ArrowPrimitive(pose=_pose(0.0, 0.0, top + 0.05), shaft_length=0.6, shaft_diameter=0.08,
+                                   head_length=0.25, head_diameter=0.2, color=PATH)])
+        return [arena, *goals, body]

@@ -41,6 +41,14 @@ def test_the_first_flush_sends_the_world_the_trace_and_the_pose():
     assert read(b.flush(0)) == {}                            # nothing new: nothing sent
 
 
+@pytest.mark.parametrize("robot, cubes, cylinders", [("nimm4", 1, 4), ("hexapod", 7, 0)])
+def test_the_robot_is_drawn_as_its_body(robot, cubes, cylinders):
+    b = SceneBuilder(SimConfig(robot=robot), TaskConfig())
+    b.add(0, 0.0, 0.0, 0.0)
+    body = read(b.flush(0))[SCENE].entities[-1]
+    assert (body.id, len(body.cubes), len(body.cylinders), len(body.arrows)) == ("robot", cubes, cylinders, 1)
+
+
 def test_the_trace_is_the_last_minute_unbroken_and_old_segments_are_deleted():
     b = SceneBuilder(SimConfig(), TaskConfig(), trace_steps=600, segment_steps=10)
     live: dict[str, list] = {}
