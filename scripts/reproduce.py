@@ -80,8 +80,9 @@ def experiment(args, paradigm: str, seed: int) -> ExperimentConfig:
     return sweep(args).config(Task((), paradigm, seed))
 
 
-def run_all(args) -> list[dict]:
-    outcome = run_sweep(sweep(args), args.scheduler, args.jobs, progress=lambda line: print(line, flush=True))
+def run_all(args, runs: Sweep | None = None) -> list[dict]:
+    """Every run of the sweep (by default the reproduction's) done or read back, in paradigm and seed order."""
+    outcome = run_sweep(runs or sweep(args), args.scheduler, args.jobs, progress=lambda line: print(line, flush=True))
     if outcome.failed:
         raise RuntimeError("; ".join(f"{t.describe()}: {err}" for t, err in outcome.failed.items()))
     return sorted(outcome.rows.values(), key=lambda s: ("hpm".index(s["paradigm"]), s["seed"]))
@@ -102,28 +103,11 @@ def goals(results, paradigm, case):
 
 
 def figure3(path: Path, results: list[dict], paradigms) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    labels, data = [], []
-    for case, mark in (("normal", ""), ("defect", "*")):
-        for p in paradigms:
-            labels.append(p + mark)
-            data.append(goals(results, p, case))
-    fig, ax = plt.subplots(figsize=(7, 4.2))
-    ax.boxplot(data, tick_labels=labels, showfliers=False)
-    rng = np.random.default_rng(0)
-    for i, d in enumerate(data, 1):
-        ax.plot(i + rng.uniform(-0.12, 0.12, len(d)), d, "o", ms=4, alpha=0.7, color="tab:blue")
-    for i, label in enumerate(labels, 1):
-        if label in PAPER:
-            ax.plot(i, PAPER[label], "r_", ms=22, mew=2, label="paper (normal case)" if i == 1 else None)
-    ax.set_ylabel("goals visited in 10 min")
-    ax.set_title("Figure 3 (h homeokinesis, p framework, m manual; * defective motor)", fontsize=10)
-    ax.legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    from hk_sim.trace import plot_goals
+    groups = [(p + mark, goals(results, p, case))
+              for case, mark in (("normal", ""), ("defect", "*")) for p in paradigms]
+    plot_goals(path, groups, "Figure 3 (h homeokinesis, p framework, m manual; * defective motor)", PAPER,
+               "paper (normal case)")
 
 
 def figure2(path: Path, args, results: list[dict]) -> None:
@@ -163,8 +147,18 @@ def targets(results: list[dict], paradigms, obstacles: bool) -> list[tuple[str, 
     return out
 
 
-def report(path: Path, args, results: list[dict], wall: float) -> None:
+def mann_whitney(results: list[dict], a: str, b: str, case: str) -> str | None:
+    """A line on the two-sided Mann-Whitney U test of paradigm a's goals against b's in ``case`` (None if there
+    are too few runs, or every run reached as many goals)."""
     from scipy.stats import mannwhitneyu
+    x, y = goals(results, a, case), goals(results, b, case)
+    if len(x) < 2 or len(y) < 2 or np.ptp(np.concatenate([x, y])) == 0:
+        return None
+    u, pval = mannwhitneyu(x, y, alternative="two-sided")
+    return f"- {case}: {a} vs {b}: U = {u:.1f}, p = {pval:.3g}"
+
+
+def report(path: Path, args, results: list[dict], wall: float) -> None:
     lines = ["# Reproduction of figure 3", "",
              f"{len(results)} runs ({', '.join(args.paradigms)} x seeds {args.seeds}), "
              f"{'quick schedule' if args.quick else 'the full schedule of the paper'}, "
@@ -182,12 +176,7 @@ def report(path: Path, args, results: list[dict], wall: float) -> None:
                      f"[{d.min():.0f}, {d.max():.0f}] | {ratio:.2f} |")
     lines += ["", "Two-sided Mann-Whitney U tests on goals per run:", ""]
     pairs = [(a, b) for i, a in enumerate(args.paradigms) for b in args.paradigms[i + 1:]]
-    for case in ("normal", "defect"):
-        for a, b in pairs:
-            x, y = goals(results, a, case), goals(results, b, case)
-            if len(x) > 1 and len(y) > 1 and np.ptp(np.concatenate([x, y])) > 0:
-                u, pval = mannwhitneyu(x, y, alternative="two-sided")
-                lines.append(f"- {case}: {a} vs {b}: U = {u:.1f}, p = {pval:.3g}")
+    lines += [line for case in ("normal", "defect") for a, b in pairs if (line := mann_whitney(results, a, b, case))]
     lines += ["", "Targets of the reproduction (\"about\": within a factor of 1.5 of the paper's mean):", "",
               "| target | measured | met |", "|---|---|---|"]
     met = targets(results, args.paradigms, args.obstacles)

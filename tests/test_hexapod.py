@@ -62,3 +62,21 @@ def test_what_does_not_fit_the_body_is_refused_naming_the_key(tmp_path, section,
     config.write_text(yaml.safe_dump(doc))
     with pytest.raises(ConfigError, match=message):
         load_experiment(config)
+
+
+def test_the_measurement_script_writes_its_table_figures_and_report(tmp_path):
+    """scripts/hexapod.py --quick: the walking figures, then h and p on the short schedule."""
+    import csv
+    import subprocess
+    import sys
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "hexapod.py"), "--quick", "--out", str(tmp_path),
+                           "--jobs", "2"], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rows = list(csv.DictReader(open(tmp_path / "results.csv")))
+    assert sorted((r["paradigm"], r["seed"]) for r in rows) == [("h", "1"), ("h", "2"), ("p", "1"), ("p", "2")]
+    for name in ("goals.png", "traces.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = (tmp_path / "report.md").read_text()
+    speed = np.mean([walk(load_experiment(HEXAPOD, seed=s), (1.0, 1.0), seconds=30.0).speed for s in (1, 2)])
+    assert f"| b = 1: speed | {speed:.3f} +- " in report
+    assert "| h: CPG alone (b = 1) |" in report and "| p: CPG + framework + Q-learning |" in report

@@ -38,8 +38,8 @@ class CpgConfig:
     neuron: tuple[int, ...] = param(TRIPOD_NEURON, "the neuron (0 or 1) that drives each motor", lo=0, hi=1)
     sign: tuple[float, ...] = param(TRIPOD_SIGN, "the sign (+1 or -1) with which it drives that motor", lo=-1.0,
                                     hi=1.0)
-    initial: tuple[float, ...] = param((0.1, 0.1), "the neurons' outputs at the start (not both 0: a fixed point)",
-                                       length=2, lo=-1.0, hi=1.0)
+    initial: tuple[float, ...] = param((), "the neurons' outputs at the start (not both 0: a fixed point); empty: "
+                                       "0.1 at a phase drawn from the run's seeded generator", lo=-1.0, hi=1.0)
 
     def validate(self) -> None:
         if len(self.neuron) != len(self.sign):
@@ -47,8 +47,9 @@ class CpgConfig:
                               f"{len(self.sign)}")
         if any(abs(s) != 1.0 for s in self.sign):
             raise ConfigError(f"'sign' entries must be +1 or -1, got {list(self.sign)}")
-        if not any(self.initial):
-            raise ConfigError("'initial' must not be (0, 0): the oscillator would stay there")
+        if self.initial and (len(self.initial) != 2 or not any(self.initial)):
+            raise ConfigError(f"'initial' must be empty or two outputs, not both 0 (the oscillator would stay "
+                              f"there), got {list(self.initial)}")
 
 
 def rotation(alpha: float, phi: float) -> np.ndarray:
@@ -67,7 +68,11 @@ class Cpg(Controller):
             raise ConfigError(f"Cpg: 'neuron' and 'sign' must have one entry per motor ({motors}), got "
                               f"{len(cfg.neuron)}")
         self.neuron, self.sign = np.array(cfg.neuron), np.array(cfg.sign)
-        self.o = np.array(cfg.initial, dtype=float)
+        if cfg.initial:
+            self.o = np.array(cfg.initial, dtype=float)
+        else:                           # the seed sets the gait's phase, so that runs differ as their seeds do
+            phase = rng.uniform(0.0, 2 * math.pi)
+            self.o = 0.1 * np.array([math.cos(phase), math.sin(phase)])
         self.t = 0
 
     def step(self, x) -> np.ndarray:

@@ -11,8 +11,8 @@ SWING = dict(fl=0, fr=1, ml=2, mr=3, hl=4, hr=5)
 LIFT = {leg: i + 6 for leg, i in SWING.items()}
 
 
-def outputs(steps=600, **changes):
-    cpg = Cpg(12, 12, np.random.default_rng(0), build(CpgConfig, changes))
+def outputs(steps=600, seed=0, **changes):
+    cpg = Cpg(12, 12, np.random.default_rng(seed), build(CpgConfig, changes))
     return np.array([cpg.step(np.zeros(12)) for _ in range(steps)])
 
 
@@ -45,8 +45,14 @@ def test_the_tripods_move_in_antiphase_and_each_leg_lifts_while_it_swings_forwar
     assert abs(y[:, SWING["fl"]]).max() == pytest.approx(4.0 * 2 * math.sqrt(0.01 / 1.01 ** 3), rel=0.03)
 
 
+def test_the_seed_sets_the_phase_and_only_the_phase():
+    a, b, c = (outputs(2000, seed=s)[1000:, :2] for s in (0, 0, 1))
+    assert np.array_equal(a, b) and not np.allclose(a, c)
+    assert np.abs(a).max() == pytest.approx(np.abs(c).max(), rel=0.01)      # the same cycle
+
+
 def test_it_ignores_its_sensors_but_checks_them():
-    a, b = (Cpg(12, 12, np.random.default_rng(s)) for s in (0, 1))
+    a, b = (Cpg(12, 12, np.random.default_rng(0)) for _ in range(2))
     rng = np.random.default_rng(5)
     for _ in range(50):
         assert np.array_equal(a.step(rng.uniform(-1, 1, 12)), b.step(np.zeros(12)))

@@ -1,4 +1,5 @@
-"""Trace plots of recorded trajectories in the arena, in the manner of the paper's figure 2."""
+"""Plots of runs: trace plots of recorded trajectories in the arena, in the manner of the paper's figure 2, and
+goals per run of several groups of runs, in the manner of its figure 3."""
 from __future__ import annotations
 
 from collections.abc import Sequence
@@ -55,6 +56,29 @@ def plot_traces(path, cfg: SimConfig, traces: Sequence[tuple[str, np.ndarray]], 
         ax.set_title(title, fontsize=10)
     if suptitle:
         fig.suptitle(suptitle)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_goals(path, groups: Sequence[tuple[str, np.ndarray]], title: str,
+               reference: dict[str, float] | None = None, reference_label: str = "paper") -> None:
+    """Write a PNG with a box plot of each (label, goals per run) group, every run a dot; ``reference`` marks a
+    published figure for a label by a red bar."""
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    ax.boxplot([g for _, g in groups], tick_labels=[label for label, _ in groups], showfliers=False)
+    rng = np.random.default_rng(0)                 # the dots' jitter only
+    for i, (_, g) in enumerate(groups, 1):
+        ax.plot(i + rng.uniform(-0.12, 0.12, len(g)), g, "o", ms=4, alpha=0.7, color="tab:blue")
+    marked = False
+    for i, (label, _) in enumerate(groups, 1):
+        if reference and label in reference:
+            ax.plot(i, reference[label], "r_", ms=22, mew=2, label=None if marked else reference_label)
+            marked = True
+    ax.set_ylabel("goals visited in 10 min")
+    ax.set_title(title, fontsize=10)
+    if marked:
+        ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
