@@ -101,7 +101,7 @@ def test_the_config_names_the_h1_controller_and_is_validated(tmp_path):
         load_experiment(bad)
     cfg = load_experiment(ROOT / "config" / "dep.yaml")
     assert cfg.to_params()["/**/hk_h1"]["ros__parameters"]["controller"] == "dep"
-    assert set(CONTROLLERS) == {"homeokinetic", "sox", "dep"}
+    assert set(CONTROLLERS) == {"homeokinetic", "sox", "dep", "cpg"}
 
 
 @pytest.mark.timeout(240)
