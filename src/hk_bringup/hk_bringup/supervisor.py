@@ -136,8 +136,11 @@ class Supervisor:
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
                           f"{', '.join(self.processes.procs)} ({'composed' if self.composed else 'one process each'})")
             if self.viewer is not None:
+                robot = self.cfg.sim.robot
+                layout = "docs/foxglove_layout.json" if robot == "nimm4" else \
+                    f"python -m hk_view.layout --robot {robot} FILE"
                 self.progress(f"live view: in Foxglove, Open connection > Foxglove WebSocket > "
-                              f"ws://{self.viewer[0]}:{self.viewer[1]} (layout: docs/foxglove_layout.json)")
+                              f"ws://{self.viewer[0]}:{self.viewer[1]} (layout: {layout})")
             complete = self.watch(executor, t0)
         finally:
             self.processes.stop()

@@ -2,7 +2,9 @@
 classes: the 3D scene following the robot, and plots of x^R, b, y^R, H1's E and C, the goals reached and the
 phase. Imports no rclpy.
 
-    python -m hk_view.layout [FILE] [--namespace /hk]     # writes the layout (default: to stdout)
+    python -m hk_view.layout [FILE] [--namespace /hk] [--robot nimm4|hexapod]   # writes it (default: to stdout)
+
+The plots name the robot's motors (the Nimm4's by default; `--robot hexapod` for config/hexapod.yaml's runs).
 """
 from __future__ import annotations
 
@@ -15,6 +17,7 @@ import foxglove.layouts as fl
 
 from hk_common.schedule import PHASES
 from hk_common.topics import topic_table
+from hk_sim.bodies import BODIES
 from hk_sim.robot import WHEEL_NAMES
 
 from .scene import ROBOT_FRAME, SCHEMAS, WORLD_FRAME
@@ -55,11 +58,14 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("file", nargs="?", type=Path, help="where to write the layout (JSON); default stdout")
     ap.add_argument("--namespace", default="/hk", help="the graph's namespace (default /hk)")
+    ap.add_argument("--robot", default="nimm4", choices=sorted(BODIES), help="whose motors the plots show "
+                    "(the run's `robot`; default nimm4)")
     args = ap.parse_args(argv)
     if not args.namespace.startswith("/"):
         print("error: --namespace must be absolute, such as /hk", file=sys.stderr)
         return 2
-    text = json.dumps(json.loads(layout(args.namespace.rstrip("/")).to_json()), indent=1) + "\n"
+    made = layout(args.namespace.rstrip("/"), BODIES[args.robot].MOTORS)
+    text = json.dumps(json.loads(made.to_json()), indent=1) + "\n"
     if args.file is None:
         sys.stdout.write(text)
     else:

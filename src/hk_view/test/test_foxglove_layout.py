@@ -3,9 +3,11 @@ import json
 import re
 from pathlib import Path
 
+import pytest
+
 from hk_common.topics import topic_table
-from hk_sim.robot import WHEEL_NAMES
-from hk_view.layout import layout, main
+from hk_sim.bodies import BODIES
+from hk_view.layout import main
 
 DOCS = Path(__file__).resolve().parents[3] / "docs" / "foxglove_layout.json"
 
@@ -23,9 +25,12 @@ def test_the_shipped_layout_is_made_by_the_code(tmp_path):
         "docs/foxglove_layout.json is stale: python -m hk_view.layout docs/foxglove_layout.json"
 
 
-def test_every_plotted_path_is_an_entry_of_its_topic():
-    table = topic_table(WHEEL_NAMES)
-    doc = json.loads(layout().to_json())
+@pytest.mark.parametrize("robot", ["nimm4", "hexapod"])
+def test_every_plotted_path_is_an_entry_of_its_topic(tmp_path, robot):
+    motors = BODIES[robot].MOTORS
+    table = topic_table(motors)
+    assert main([str(tmp_path / "layout.json"), "--robot", robot]) == 0
+    doc = json.loads((tmp_path / "layout.json").read_text())
     found = {p["panelType"]: p for p in panels(doc["content"])}
     assert set(found) == {"ThreeDee", "Plot"}
     plotted = set()
