@@ -26,6 +26,12 @@ from .params import ExperimentConfig
 from .results import summarize, trace_columns, trace_row, write_run_dir
 
 
+def make_framework(cfg: ExperimentConfig) -> Framework:
+    """The run's H1 controller (one sensor per motor, seeded from the run) in its pre-/post-processing."""
+    n = len(cfg.motors)
+    return Framework(CONTROLLERS[cfg.h1_controller](n, n, derive_rng(cfg.seed, "h1"), cfg.h1), cfg.prepost.make(n))
+
+
 class Run:
     """The cores of one experiment, wired as the lock-step graph wires its nodes. ``step()`` advances one
     control step and returns the trace row of that step."""
@@ -37,11 +43,7 @@ class Run:
         tables = load_tables(cfg.q_table_in, len(cfg.task.goal_points)) if cfg.q_table_in else None
         self.h2 = GoalController(cfg.h2, cfg.task, cfg.motors, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"),
                                  tables)
-        self.framework = None
-        if PARADIGMS[cfg.paradigm].framework:
-            n = len(cfg.motors)
-            h1 = CONTROLLERS[cfg.h1_controller](n, n, derive_rng(cfg.seed, "h1"), cfg.h1)
-            self.framework = Framework(h1, cfg.prepost.make(n))
+        self.framework = make_framework(cfg) if PARADIGMS[cfg.paradigm].framework else None
         self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
         self.referee.follow(self.obs.step, self.obs.pose)        # (every observation is refereed when it comes)
 

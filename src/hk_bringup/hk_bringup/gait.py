@@ -9,13 +9,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hk_common.seeding import derive_rng, derive_seed
-from hk_h1.controllers import CONTROLLERS
+from hk_common.seeding import derive_seed
 from hk_h2.goal_controller import side_b
-from hk_prepost.framework import Framework
 from hk_sim.bodies import body_class
 from hk_sim.world import Simulator
 
+from .batch import make_framework
 from .params import ExperimentConfig
 
 
@@ -62,9 +61,7 @@ def walk(cfg: ExperimentConfig, b_sides=(1.0, 1.0), seconds: float = 30.0, settl
     from the start if ``defect``); the Walk covers the last ``seconds``. Seeded by the configuration's seed."""
     sim_cfg = cfg.with_changes(sim={"defect_time": 0.0 if defect else -1.0}).sim
     dt = sim_cfg.control_dt
-    n = len(cfg.motors)
-    h1 = CONTROLLERS[cfg.h1_controller](n, n, derive_rng(cfg.seed, "h1"), cfg.h1)
-    framework = Framework(h1, cfg.prepost.make(n))
+    framework = make_framework(cfg)
     framework.prepost.request(side_b(b_sides, cfg.motors))
     settle, total = round(settle_s / dt), round((settle_s + seconds) / dt)
     poses = []
