@@ -11,7 +11,6 @@ import numpy as np
 
 from hk_common.seeding import derive_seed
 from hk_h2.goal_controller import side_b
-from hk_sim.bodies import body_class
 from hk_sim.world import Simulator
 
 from .batch import make_framework
@@ -66,6 +65,7 @@ def walk(cfg: ExperimentConfig, b_sides=(1.0, 1.0), seconds: float = 30.0, settl
     settle, total = round(settle_s / dt), round((settle_s + seconds) / dt)
     poses = []
     with Simulator(sim_cfg) as sim:
+        length = sim.body_class.LENGTH
         obs = sim.reset(derive_seed(cfg.seed, "sim"))
         for k in range(total):
             obs = sim.step(framework.step(obs.wheel))
@@ -73,5 +73,4 @@ def walk(cfg: ExperimentConfig, b_sides=(1.0, 1.0), seconds: float = 30.0, settl
                 poses.append(obs.pose.copy())
     poses = np.array(poses)
     poses[:, 2] = np.unwrap(poses[:, 2])
-    return Walk(poses, dt, body_class(cfg.sim.robot).LENGTH)
-
+    return Walk(poses, dt, length)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from hk_common.config import ConfigError, param
 from hk_common.node_params import NodeParams
 
-from .bodies import BODIES
+from .bodies import BODIES, body_class
 
 # The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
 # centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
@@ -79,7 +79,7 @@ class SimConfig:
     @property
     def motors(self) -> tuple[str, ...]:
         """The robot's motor names, as its body defines them."""
-        return BODIES[self.robot].MOTORS
+        return body_class(self.robot).MOTORS
 
     def validate(self) -> None:
         if self.defect_motor >= len(self.motors):

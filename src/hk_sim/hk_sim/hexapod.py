@@ -74,4 +74,3 @@ def build_hexapod(client: int, x: float, y: float, yaw: float) -> int:
     for j in range(1, n, 2):
         p.changeDynamics(robot, j, lateralFriction=FOOT_FRICTION, physicsClientId=client)
     return robot
-

@@ -38,6 +38,7 @@ from foxglove.messages import (
 
 from hk_common.task import TaskConfig
 from hk_sim import hexapod, robot
+from hk_sim.bodies import Nimm4
 from hk_sim.config import SimConfig
 
 SCENE, TRACE, TF = "scene", "trace", "tf"
@@ -67,7 +68,7 @@ def robot_parts(name: str) -> dict:
                                         color=BODY), *legs], "top": h.RIDE_HEIGHT + sz / 2}
     r = robot
     return {"cubes": [CubePrimitive(pose=_pose(0.0, 0.0, r.RIDE_HEIGHT), size=Vector3(
-                x=r.BODY_LENGTH + 2 * r.BODY_RADIUS, y=2 * r.BODY_RADIUS, z=2 * r.BODY_RADIUS), color=BODY)],
+                x=Nimm4.LENGTH, y=2 * r.BODY_RADIUS, z=2 * r.BODY_RADIUS), color=BODY)],
             "cylinders": [CylinderPrimitive(pose=_pose(wx, wy, r.RIDE_HEIGHT + wz, WHEEL_AXLE),
                                             size=Vector3(x=2 * r.WHEEL_RADIUS, y=2 * r.WHEEL_RADIUS, z=0.1),
                                             bottom_scale=1.0, top_scale=1.0, color=WHEEL)
