@@ -1,5 +1,5 @@
 """The packages import one way only: hk_common under hk_sim, hk_h1, hk_prepost and hk_h2, hk_view over hk_sim, and
-hk_bringup over them all; and the redesign that put orchestration into hk_bringup changed no number."""
+hk_bringup over them all; and the paper's trajectories keep their sha256 (a change of any number shows here)."""
 import ast
 import hashlib
 from pathlib import Path
@@ -41,11 +41,12 @@ def test_imports_run_one_way(package):
     assert not undeclared, f"{package}/package.xml does not declare {undeclared}"
 
 
-# sha256 of the full trajectories (19600 x 23 doubles) of config/paper.yaml, seeds 1-3, as main gave them just
-# before the redesign (commit 9131809).
-BEFORE = {1: "9d6bbbfd780508b4ef4b4dab52a3fd033707a34e19fdf514c6f36a714a3e33e9",
-          2: "e548cdbc23baecc60c5f38907abd64744d7aa35f280ff5719d5f4fd8c965e4c0",
-          3: "a3622e9b99ddf1c17449eb44712e80ea3b6e1836b0448e3d069ef10eb7e027cd"}
+# sha256 of the full trajectories (19600 x 23 doubles) of config/paper.yaml, seeds 1-3. They held from the
+# redesign (commit 9131809) until the contact model kept one point per wheel (Bullet's contact breaking threshold
+# 1 mm, CHANGELOG.md), which changes the last bits of every step from the first; set anew then, deliberately.
+BEFORE = {1: "311bbd4084046727de0cbf81d05eb7996953ef055c6403fffad4c3e2fe9333fd",
+          2: "d2592cc088839bdd0fee6322d64f10d528e99fbcd34eb8e7c6881f7e206ab297",
+          3: "ac62caeec32168e77b3c86f1f464c0d9d659f67c26febbea9a93f0b7c620d5ab"}
 COLUMNS_BEFORE = ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate",
                   *(f"{block}_{w}" for block in ("wheel", "cmd", "b") for w in ("fl", "fr", "rl", "rr")),
                   "active_goal", "contact", "defect")
@@ -53,7 +54,7 @@ COLUMNS_BEFORE = ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate",
 
 @pytest.mark.timeout(300)
 @pytest.mark.parametrize("seed", sorted(BEFORE))
-def test_the_paper_trajectories_are_bit_identical_to_those_before_the_redesign(seed):
+def test_the_paper_trajectories_keep_their_sha256(seed):
     run = Run(load_experiment(ROOT / "config" / "paper.yaml", seed=seed))
     rows = np.array([run.step() for _ in range(run.cfg.steps)], dtype=float)
     run.close()

@@ -16,6 +16,9 @@ from hk_bringup.params import load_experiment
 from hk_bringup.results import columns, goals_reached, motor_columns, read_trace
 
 FOREIGN = Path(__file__).parent / "foreign"
+# Steps of the runs with the steering H2 of tests/foreign/steer_h2.py: long enough for seed 1 to reach goal 0 (at
+# step 424; 233-742 for seeds 1-8, two of eight never within 900 steps), and well before the first test window.
+STEER_STEPS = 500
 pytestmark = pytest.mark.timeout(240)
 
 
@@ -71,12 +74,12 @@ def test_a_users_h2_without_status_is_refereed_by_the_supervisor(tmp_path):
         sys.path.pop(0)
     graph = graph_with(tmp_path, "hk_h2", module="steer_h2")      # a module name, found beside the graph file
     for args in ((), ("--composed",)):
-        trace = run(tmp_path, graph, 300, *args)
-        assert len(trace) == 300
+        trace = run(tmp_path, graph, STEER_STEPS, *args)
+        assert len(trace) == STEER_STEPS
         want = np.array([steer(x, y, yaw) for x, y, yaw in columns(trace, "x", "y", "yaw")])
         assert np.array_equal(motor_columns(trace, "b"), want)
         summary = json.loads((tmp_path / ("run" + "".join(a.strip("-") for a in args)) / "summary.json").read_text())
-        assert summary["complete"] and summary["steps"] == 300
+        assert summary["complete"] and summary["steps"] == STEER_STEPS
         # The rule drives to goal 0: the referee switches to goal 1 at the first pose within the reach radius.
         x, y, goal = columns(trace, "x", "y", "active_goal").T
         reached = int(np.argmax(np.hypot(x + 10, y + 10) < 1.8))
@@ -91,12 +94,12 @@ def test_a_users_h2_without_status_is_refereed_by_the_supervisor(tmp_path):
 
 def test_an_h2_that_claims_false_goals_does_not_change_the_score(tmp_path):
     graph = graph_with(tmp_path, "hk_h2", module="steer_h2", params={"boast": True})
-    trace = run(tmp_path, graph, 300)
+    trace = run(tmp_path, graph, STEER_STEPS)
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     arrays, _ = read_arrays(tmp_path / "run" / "bag", {"task": TOPICS["task"]})
     forged = [d for _, d in arrays["task"] if d[2] == 999.0]
     # Its forged task messages beside the referee's (the last one may come after the stop).
-    assert len(arrays["task"]) - len(forged) == 300 and len(forged) >= 299
+    assert len(arrays["task"]) - len(forged) == STEER_STEPS and len(forged) >= STEER_STEPS - 1
     # The score is the referee's, from the poses: goal 0 reached, outside the tests (which 30 s do not reach: no
     # count for them at all).
     assert goals_reached(load_experiment(ROOT / "config" / "paper.yaml"), trace)["other"] == \

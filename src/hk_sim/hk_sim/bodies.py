@@ -15,7 +15,7 @@ from .contact import SlipContacts, Surface
 from .hexapod import BODY_LENGTH as HEXAPOD_LENGTH
 from .hexapod import JOINT_INDICES, JOINT_NAMES, LEGS, build_hexapod
 from .hexapod import RIDE_HEIGHT as HEXAPOD_RIDE_HEIGHT
-from .robot import BODY_LENGTH, BODY_RADIUS, RIDE_HEIGHT, WHEEL_NAMES, build_robot
+from .robot import BODY_LENGTH, BODY_RADIUS, RIDE_HEIGHT, WHEEL_NAMES, WHEEL_OFFSETS, build_robot
 
 
 class Nimm4:
@@ -25,12 +25,16 @@ class Nimm4:
     MOTORS = WHEEL_NAMES
     RIDE_HEIGHT = RIDE_HEIGHT
     LENGTH = BODY_LENGTH + 2 * BODY_RADIUS
+    # Bullet keeps a contact point while its bodies are within this distance (m). At its default, 0.02, a rolling
+    # wheel drags two or three stale, unloaded points along with the loaded one; at 1 mm it has the one point that
+    # ODE's sphere-plane collision gives, and every read of the contacts costs a third.
+    CONTACT_BREAKING_THRESHOLD = 0.001
 
     def __init__(self, client: int, cfg):
         self.client, self.substeps, self.speed = client, cfg.substeps, cfg.wheel_speed
         self.id = build_robot(client, cfg.start_x, cfg.start_y, cfg.start_yaw)
         self.joints = list(range(len(WHEEL_NAMES)))
-        self.contacts = SlipContacts(client, self.id, len(WHEEL_NAMES), wheel=Surface(
+        self.contacts = SlipContacts(client, self.id, WHEEL_OFFSETS, wheel=Surface(
             cfg.wheel_roughness * cfg.surface_roughness, cfg.wheel_slip + cfg.surface_slip), body=Surface(
             cfg.surface_roughness ** 2, 2 * cfg.surface_slip), dt=cfg.physics_dt, max_torque=cfg.max_torque)
         self.contacts.set_targets([0.0] * len(WHEEL_NAMES))
@@ -56,6 +60,7 @@ class Hexapod:
     MOTORS = JOINT_NAMES
     RIDE_HEIGHT = HEXAPOD_RIDE_HEIGHT
     LENGTH = HEXAPOD_LENGTH
+    CONTACT_BREAKING_THRESHOLD = 0.02       # Bullet's default
 
     def __init__(self, client: int, cfg):
         self.client, self.substeps = client, cfg.substeps

@@ -14,8 +14,9 @@ implicitly in the wheel's spin: with the joint rate after the step q' = q + dq, 
 v + dq g (g = axle x lever arm), the friction is F = -(v + dq g) / k, and I dq / dt = tau + F.g. Either the
 motor holds its target (dq = target - q) with |tau| <= max torque, or it is at the limit and dq follows. The
 motor itself is Bullet's velocity motor with the same force limit, so the rate it holds is solved with the body.
-A wheel's several contact points against one body (Bullet may report more than one) make one contact, as in ODE's
-sphere-plane collision: one friction force per wheel, not one per point.
+One friction force per wheel and body it touches, as ODE's sphere-plane collision gives one point: the Nimm4's
+world keeps Bullet's contact points only within 1 mm (hk_sim.bodies), so a rolling wheel has one point, not two
+or three stale ones; points that carry no load are left out, and several loaded ones are weighed into one.
 """
 from __future__ import annotations
 
@@ -40,14 +41,6 @@ class Surface:
             raise ValueError(f"a contact needs mu >= 0 and slip > 0, got {self.mu}, {self.slip}")
 
 
-def _cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
 def friction_directions(n) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """Two unit vectors spanning the plane normal to the unit vector ``n``, chosen as ODE chooses them when no
     friction direction is given: for a floor contact (n = +z) they are -y and +x, so the friction box is aligned
@@ -63,31 +56,48 @@ def friction_directions(n) -> tuple[tuple[float, float, float], tuple[float, flo
 
 
 def _merged(contacts):
-    """One contact per (robot link, other body, other link): normal forces summed, point and normal weighted by
-    them. Returns (link, point, normal, normal force) tuples."""
+    """One contact per (robot link, other body, other link) that carries a load, as (link, point, normal, normal
+    force) tuples. Bullet reports old manifold points too; those that carry no load are left out."""
+    single, seen = [], set()
+    for cp in contacts:
+        if cp[9] > 0.0:
+            key = (cp[3], cp[2], cp[4])
+            if key in seen:                 # several loaded points on one pair (rare): weigh them into one
+                return _weighted(contacts)
+            seen.add(key)
+            single.append((cp[3], cp[5], cp[7], cp[9]))
+    return single
+
+
+def _weighted(contacts):
+    """_merged's answer where a pair has several loaded points: normal forces summed, point and normal weighted
+    by them."""
     groups: dict = {}
     for cp in contacts:
-        fn = cp[9]
-        if fn <= 0.0:
-            continue
-        key = (cp[3], cp[2], cp[4])
-        g = groups.get(key)
-        pt, n = cp[5], cp[7]
-        if g is None:
-            groups[key] = [fn, fn * pt[0], fn * pt[1], fn * pt[2], fn * n[0], fn * n[1], fn * n[2]]
-        else:
-            g[0] += fn
-            g[1] += fn * pt[0]; g[2] += fn * pt[1]; g[3] += fn * pt[2]                     # noqa: E702
-            g[4] += fn * n[0]; g[5] += fn * n[1]; g[6] += fn * n[2]                        # noqa: E702
+        if cp[9] > 0.0:
+            groups.setdefault((cp[3], cp[2], cp[4]), []).append(cp)
     merged = []
-    for (link, _, _), (fn, px, py, pz, nx, ny, nz) in groups.items():
+    for (link, _, _), group in groups.items():
+        if len(group) == 1:
+            cp = group[0]
+            merged.append((link, cp[5], cp[7], cp[9]))
+            continue
+        fn = px = py = pz = nx = ny = nz = 0.0
+        for cp in group:
+            f, pt, n = cp[9], cp[5], cp[7]
+            fn += f
+            px += f * pt[0]; py += f * pt[1]; pz += f * pt[2]                             # noqa: E702
+            nx += f * n[0]; ny += f * n[1]; nz += f * n[2]                                # noqa: E702
         length = math.sqrt(nx * nx + ny * ny + nz * nz)
         merged.append((link, (px / fn, py / fn, pz / fn), (nx / length, ny / length, nz / length), fn))
     return merged
 
 
-def _clip(value: float, cap: float) -> float:
-    return cap if value > cap else -cap if value < -cap else value
+_UP = (0.0, 0.0, 1.0)       # the floor's normal
+
+
+def _dot(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def solve_wheel(v1: float, v2: float, g1: float, g2: float, rate_change: float, k: float, cap: float,
@@ -98,8 +108,11 @@ def solve_wheel(v1: float, v2: float, g1: float, g2: float, rate_change: float, 
     moves along them per rad/s of wheel spin; rate_change: target rate - rate. Both friction components are capped
     at ``cap`` (mu N) and the torque at ``max_torque``; the solve is exact for this piecewise-linear problem.
     """
-    f1 = _clip(-(v1 + rate_change * g1) / k, cap)
-    f2 = _clip(-(v2 + rate_change * g2) / k, cap)
+    # (The clip to +-cap is written out: this runs for every wheel at every physics step.)
+    f1 = -(v1 + rate_change * g1) / k
+    f1 = cap if f1 > cap else -cap if f1 < -cap else f1
+    f2 = -(v2 + rate_change * g2) / k
+    f2 = cap if f2 > cap else -cap if f2 < -cap else f2
     torque = inertia * rate_change / dt - (f1 * g1 + f2 * g2)
     if abs(torque) <= max_torque:
         return f1, f2, torque
@@ -114,9 +127,9 @@ def solve_wheel(v1: float, v2: float, g1: float, g2: float, rate_change: float, 
         n1, n2 = -(v1 + dq * g1) / k, -(v2 + dq * g2) / k
         over1, over2 = free1 and abs(n1) > cap, free2 and abs(n2) > cap
         if free1:
-            f1 = _clip(n1, cap)
+            f1 = cap if n1 > cap else -cap if n1 < -cap else n1
         if free2:
-            f2 = _clip(n2, cap)
+            f2 = cap if n2 > cap else -cap if n2 < -cap else n2
         if not (over1 or over2):
             break
         free1, free2 = free1 and not over1, free2 and not over2
@@ -125,14 +138,16 @@ def solve_wheel(v1: float, v2: float, g1: float, g2: float, rate_change: float, 
 
 class SlipContacts:
     """Applies the friction of every contact of ``robot`` before a physics step. Joints 0..n-1 are wheels whose
-    axle is the body's y axis, driven by velocity motors limited to ``max_torque``; the base (-1) is the chassis."""
+    axle is the body's y axis, at ``offsets`` (m, body frame) from the base, driven by velocity motors limited to
+    ``max_torque``; the base (-1) is the chassis."""
 
-    def __init__(self, client: int, robot: int, wheels: int, wheel: Surface, body: Surface, dt: float,
+    def __init__(self, client: int, robot: int, offsets, wheel: Surface, body: Surface, dt: float,
                  max_torque: float):
-        self.client, self.robot, self.wheels = client, robot, wheels
+        self.client, self.robot, self.offsets = client, robot, tuple(tuple(map(float, o)) for o in offsets)
+        self.wheels = len(self.offsets)
         self.wheel, self.body, self.dt, self.max_torque = wheel, body, dt, max_torque
-        self._joints = list(range(wheels))
-        for link in range(-1, wheels):
+        self._joints = list(range(self.wheels))
+        for link in range(-1, self.wheels):
             p.changeDynamics(robot, link, lateralFriction=0.0, rollingFriction=0.0, spinningFriction=0.0,
                              anisotropicFriction=(1.0, 1.0, 1.0), physicsClientId=client)
 
@@ -144,33 +159,55 @@ class SlipContacts:
 
     def apply(self) -> None:
         """Apply the tangential contact forces for the next physics step."""
-        c, robot, dt = self.client, self.robot, self.dt
+        c, robot = self.client, self.robot
         contacts = p.getContactPoints(bodyA=robot, physicsClientId=c)
         if not contacts:
             return
-        base_pos, orn = p.getBasePositionAndOrientation(robot, physicsClientId=c)
-        base_v, base_w = p.getBaseVelocity(robot, physicsClientId=c)
-        links = p.getLinkStates(robot, self._joints, computeLinkVelocity=1, computeForwardKinematics=1,
-                                 physicsClientId=c)        # without forward kinematics the velocities are stale
+        (bx, by, bz), orn = p.getBasePositionAndOrientation(robot, physicsClientId=c)
+        (vx, vy, vz), (wx, wy, wz) = p.getBaseVelocity(robot, physicsClientId=c)
         rates = p.getJointStates(robot, self._joints, physicsClientId=c)
-        m = p.getMatrixFromQuaternion(orn)
-        axle = (m[1], m[4], m[7])                               # the body's y axis in the world
+        m0, m1, m2, m3, m4, m5, m6, m7, m8 = p.getMatrixFromQuaternion(orn)     # the base's rotation, row-major
+        ax, ay, az = m1, m4, m7                                 # the axle: the body's y axis in the world
+        wheel, targets, offsets, max_torque, dt = self.wheel, self.targets, self.offsets, self.max_torque, self.dt
+        # What the model needs of a wheel follows from the base's state and the joint rate: its centre is at R o
+        # from the base (o its offset), it spins at q about the axle on top of the base's rotation. (This equals
+        # Bullet's forward kinematics to 1e-14 and saves reading it.) With r the contact point from the base and
+        # d = r - R o from the wheel's centre, the point moves at u = v + w x r + q g, g = axle x d
+        # = axle x r - R (y x o), y x o = (oz, 0, -ox). The algebra is written out in scalars: this is the innermost
+        # loop of every run.
         for link, point, n, normal_force in _merged(contacts):
-            if link >= 0:
-                centre, v, w, surface = links[link][0], links[link][6], links[link][7], self.wheel
-            else:
-                centre, v, w, surface = base_pos, base_v, base_w, self.body
-            d = (point[0] - centre[0], point[1] - centre[1], point[2] - centre[2])
-            wd = _cross(w, d)
-            vp = (v[0] + wd[0], v[1] + wd[1], v[2] + wd[2])
+            rx, ry, rz = point[0] - bx, point[1] - by, point[2] - bz
+            if link < 0:
+                self._apply_chassis(point, n, normal_force, (vx + (wy * rz - wz * ry), vy + (wz * rx - wx * rz),
+                                                             vz + (wx * ry - wy * rx)))
+                continue
+            ox, _, oz = offsets[link]
+            gx = ay * rz - az * ry - (m0 * oz - m2 * ox)
+            gy = az * rx - ax * rz - (m3 * oz - m5 * ox)
+            q = rates[link][1]
+            ux = vx + (wy * rz - wz * ry) + q * gx
+            uy = vy + (wz * rx - wx * rz) + q * gy
+            if n == _UP:        # on the floor the friction directions are -y and +x (friction_directions)
+                f1, f2, _ = solve_wheel(-uy, ux, -gy, gx, targets[link] - q, wheel.slip, wheel.mu * normal_force,
+                                        max_torque, dt)
+                p.applyExternalForce(robot, link, (f2, -f1, 0.0), point, p.WORLD_FRAME, physicsClientId=c)
+                continue
+            gz = ax * ry - ay * rx - (m6 * oz - m8 * ox)
+            u, g = (ux, uy, vz + (wx * ry - wy * rx) + q * gz), (gx, gy, gz)
             t1, t2 = friction_directions(n)
-            v1, v2 = _dot(vp, t1), _dot(vp, t2)
-            k, cap = surface.slip, surface.mu * normal_force
-            if link >= 0:
-                g = _cross(axle, d)                             # contact point velocity per rad/s of spin
-                f1, f2, _ = solve_wheel(v1, v2, _dot(g, t1), _dot(g, t2), self.targets[link] - rates[link][1],
-                                        k, cap, self.max_torque, dt)
-            else:
-                f1, f2 = _clip(-v1 / k, cap), _clip(-v2 / k, cap)
-            force = (f1 * t1[0] + f2 * t2[0], f1 * t1[1] + f2 * t2[1], f1 * t1[2] + f2 * t2[2])
-            p.applyExternalForce(robot, link, force, point, p.WORLD_FRAME, physicsClientId=c)
+            f1, f2, _ = solve_wheel(_dot(u, t1), _dot(u, t2), _dot(g, t1), _dot(g, t2), targets[link] - q,
+                                    wheel.slip, wheel.mu * normal_force, max_torque, dt)
+            self._push(link, point, f1, f2, t1, t2)
+
+    def _apply_chassis(self, point, n, normal_force, u) -> None:
+        """The friction of a contact of the chassis, moving at ``u`` there: no motor, F = -u / k within the box."""
+        t1, t2 = friction_directions(n)
+        k, cap = self.body.slip, self.body.mu * normal_force
+        f1, f2 = -_dot(u, t1) / k, -_dot(u, t2) / k
+        self._push(-1, point, cap if f1 > cap else -cap if f1 < -cap else f1,
+                   cap if f2 > cap else -cap if f2 < -cap else f2, t1, t2)
+
+    def _push(self, link, point, f1, f2, t1, t2) -> None:
+        p.applyExternalForce(self.robot, link, (f1 * t1[0] + f2 * t2[0], f1 * t1[1] + f2 * t2[1],
+                                                f1 * t1[2] + f2 * t2[2]), point, p.WORLD_FRAME,
+                             physicsClientId=self.client)

@@ -77,7 +77,9 @@ class Simulator:
         c, cfg = self.client, self.cfg
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)
-        p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0, physicsClientId=c)
+        p.setPhysicsEngineParameter(fixedTimeStep=cfg.physics_dt, numSubSteps=0,
+                                    contactBreakingThreshold=self.body_class.CONTACT_BREAKING_THRESHOLD,
+                                    physicsClientId=c)
         self.ground = build_arena(c, cfg, self.goals)
         self.body = self.body_class(c, cfg)
         self.robot = self.body.id
