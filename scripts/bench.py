@@ -30,6 +30,7 @@ from hk_sim.world import Simulator
 
 BENCHES = {}
 RESULTS: dict = {}
+CONTACT_BEFORE = "bed6752"      # the simulator before the contact model was rewritten (--before)
 
 
 def bench(fn):
@@ -52,25 +53,104 @@ def commands(steps: int) -> np.ndarray:
     return np.tanh(np.sin(0.05 * k + np.arange(4))).tolist()
 
 
+class _BulletLog:
+    """pybullet as the simulator's modules see it, logging every call made through it (constants pass through)."""
+
+    def __init__(self):
+        self.calls: list = []
+
+    def __getattr__(self, name):
+        attr = getattr(p, name)
+        if not callable(attr):
+            return attr
+
+        def logged(*args, **kwargs):
+            self.calls.append((attr, args, kwargs))
+            return attr(*args, **kwargs)
+        return logged
+
+
+SIM_MODULES = ("hk_sim.world", "hk_sim.bodies", "hk_sim.contact")
+
+
+def bullet_calls(sim: Simulator, cmds) -> list:
+    """The pybullet calls, in order, that ``sim`` makes to step ``cmds`` from a reset (reset and arena excluded)."""
+    log = _BulletLog()
+    sim.reset(0)
+    modules = [sys.modules[name] for name in SIM_MODULES]
+    for module in modules:
+        module.p = log
+    try:
+        for c in cmds:
+            sim.step(c)
+    finally:
+        for module in modules:
+            module.p = p
+    return log.calls
+
+
+def sources_at(rev: str, into: Path) -> str:
+    """The project's packages as they were at git revision ``rev``, unpacked under ``into``: the PYTHONPATH that
+    puts them in place of the installed ones, or "" when git cannot give them."""
+    import subprocess
+    import tarfile
+    root = Path(__file__).resolve().parents[1]
+    try:
+        archive = subprocess.run(["git", "-C", str(root), "archive", rev, "src"], capture_output=True, check=True)
+    except (OSError, subprocess.CalledProcessError):
+        return ""
+    with tarfile.open(fileobj=__import__("io").BytesIO(archive.stdout)) as tar:
+        tar.extractall(into, filter="data")
+    return os.pathsep.join(str(p) for p in sorted((into / "src").glob("hk_*")))
+
+
+def contact_child(kind: str, steps: int) -> dict:
+    """One measurement of the contact benchmark, in a process of its own (the packages its PYTHONPATH gives)."""
+    import hashlib
+
+    from hk_bringup.batch import Run, run_batch
+    from hk_bringup.params import load_experiment
+    cfg = load_experiment(Path(__file__).resolve().parents[1] / "config" / "paper.yaml")
+    if kind == "core":
+        sim = Simulator(cfg.sim)
+        sim.reset(0)
+        t0 = time.perf_counter()
+        for c in commands(steps):
+            sim.step(c)
+        return {"s": time.perf_counter() - t0}
+    if kind == "batch":
+        run = Run(cfg)
+        t0 = time.perf_counter()
+        rows = [run.step() for _ in range(steps)]
+        elapsed = time.perf_counter() - t0
+        return {"s": elapsed, "sha256": hashlib.sha256(np.array(rows).tobytes()).hexdigest()}
+    return {"s": run_batch(cfg)["wall_s"]}
+
+
 @bench
 def simulator(args) -> dict:
-    """Control steps per second: the simulator core against bare stepping of the same world, motors and contact
-    model, and against Bullet alone (the same world stepped with no contact model: the floor under both)."""
+    """Control steps per second of the simulator core, beside its floors in the same world: the core's own
+    sequence of pybullet calls replayed with no arithmetic between them (what the model cannot do without), the
+    same replay with only the physics steps and the forces (Bullet stepping the world the model drives), and
+    Bullet alone (the same world stepped with no contact model: the robot's wheels spin in place)."""
     cfg = SimConfig()
     cmds = commands(args.steps)
     sim = Simulator(cfg)
+    calls = bullet_calls(sim, cmds)
+    driving = [call for call in calls if call[0] in (p.stepSimulation, p.applyExternalForce,
+                                                     p.setJointMotorControlArray)]
 
     def core():
         sim.reset(0)
         for c in cmds:
             sim.step(c)
 
-    def bare():
-        # The same world, wheel motors and contact friction (they are part of the physics), without the core's
-        # checks, defect, noise and observation.
-        sim.reset(0)
-        for c in cmds:
-            sim.body.actuate(c)
+    def replay(log):
+        def run():
+            sim.reset(0)
+            for fn, a, kw in log:
+                fn(*a, **kw)
+        return run
 
     def bullet():
         sim.reset(0)
@@ -79,16 +159,63 @@ def simulator(args) -> dict:
             for _ in range(cfg.substeps):
                 p.stepSimulation(physicsClientId=sim.client)
 
-    times = {"core": [], "bare": [], "bullet": []}
+    core()
+    end_of_core = p.getBasePositionAndOrientation(sim.robot, physicsClientId=sim.client)
+    replay(calls)()
+    faithful = p.getBasePositionAndOrientation(sim.robot, physicsClientId=sim.client) == end_of_core
+    variants = {"core": core, "floor": replay(calls), "driven": replay(driving), "bullet": bullet}
+    times = {name: [] for name in variants}
     for _ in range(args.repeats):       # interleaved, so drifts of the machine hit all alike
-        for name, fn in (("core", core), ("bare", bare), ("bullet", bullet)):
+        for name, fn in variants.items():
             times[name].append(timed(fn, 1))
     sim.close()
-    core_rate, bare_rate, bullet_rate = (args.steps / statistics.median(times[k]) for k in ("core", "bare", "bullet"))
-    return {"core_steps_per_s": core_rate, "bare_steps_per_s": bare_rate, "bullet_alone_steps_per_s": bullet_rate,
-            "core_overhead": bare_rate / core_rate - 1.0, "contact_model_share": 1.0 - bare_rate / bullet_rate,
-            "control_step_us": 1e6 / core_rate,
-            "target": "core overhead <= 10 % over bare stepping"}
+    rate = {name: args.steps / statistics.median(t) for name, t in times.items()}
+    per_step = len(calls) / args.steps
+    return {"core_steps_per_s": rate["core"], "floor_steps_per_s": rate["floor"],
+            "driven_stepping_steps_per_s": rate["driven"], "bullet_alone_steps_per_s": rate["bullet"],
+            "core_vs_floor": rate["core"] / rate["floor"], "core_vs_bullet_alone": rate["core"] / rate["bullet"],
+            "floor_vs_bullet_alone": rate["floor"] / rate["bullet"],
+            "driven_vs_bullet_alone": rate["driven"] / rate["bullet"],
+            "bullet_calls_per_step": per_step, "replay_bit_identical": faithful,
+            "control_step_us": 1e6 / rate["core"],
+            "target": "core >= 0.9 of its floor and >= 0.6 of Bullet alone"}
+
+
+@bench
+def contact(args) -> dict:
+    """The simulator as it is against the simulator at ``--before`` (unpacked from git), interleaved, each
+    measurement in a fresh process: the simulator core, the batch runner's whole step (config/paper.yaml, from its
+    start), and one full run of the paper's schedule (19600 steps); and whether the two give the same trajectory."""
+    import subprocess
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        before = sources_at(args.before, Path(tmp))
+        if not before:
+            return {"skipped": f"git cannot give the sources at {args.before}"}
+        trees = {"before": {**os.environ, "PYTHONPATH": before}, "now": dict(os.environ)}
+
+        def measure(tree: str, kind: str) -> dict:
+            out = subprocess.run([sys.executable, __file__, "--contact-child", kind, str(args.steps)],
+                                 env=trees[tree], capture_output=True, text=True, check=True).stdout
+            return json.loads(out.splitlines()[-1])
+        times = {(kind, tree): [] for kind in ("core", "batch", "full") for tree in trees}
+        sha = {}
+        for r in range(args.repeats):
+            for kind in ("core", "batch") + (("full",) if r < max(1, args.repeats // 2) else ()):
+                for tree in trees:
+                    got = measure(tree, kind)
+                    times[kind, tree].append(got["s"])
+                    sha[tree] = got.get("sha256", sha.get(tree))
+    med = {key: statistics.median(t) for key, t in times.items()}
+    us = {key: 1e6 * med[key] / args.steps for key in med if key[0] != "full"}
+    return {"before": args.before, "core_step_us_before": us["core", "before"], "core_step_us_now": us["core", "now"],
+            "core_speedup": med["core", "before"] / med["core", "now"],
+            "batch_step_us_before": us["batch", "before"], "batch_step_us_now": us["batch", "now"],
+            "batch_speedup": med["batch", "before"] / med["batch", "now"],
+            "full_run_s_before": med["full", "before"], "full_run_s_now": med["full", "now"],
+            "full_run_speedup": med["full", "before"] / med["full", "now"],
+            "same_trajectory": sha["before"] == sha["now"],
+            "target": "batch runner >= 1.8x its speed before the change"}
 
 
 @bench
@@ -472,8 +599,14 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=Path("runs/bench.json"), help="where to write the figures")
     ap.add_argument("--graph-steps", type=int, default=3000, help="control steps of the graph benchmark")
     ap.add_argument("--graph-rounds", type=int, default=3, help="rounds of the graph benchmark (default 3)")
+    ap.add_argument("--before", default=CONTACT_BEFORE, help="git revision of the simulator the contact benchmark "
+                    f"compares with (default {CONTACT_BEFORE}, the last before the contact model's rewrite)")
     ap.add_argument("--only", nargs="*", choices=sorted(BENCHES), help="run only these benchmarks")
+    ap.add_argument("--contact-child", nargs=2, metavar=("KIND", "STEPS"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.contact_child:
+        print(json.dumps(contact_child(args.contact_child[0], int(args.contact_child[1]))))
+        return 0
     results = RESULTS
     results["machine"] = {"python": sys.version.split()[0], "platform": platform.platform(),
                           "cpus": os.cpu_count()}
