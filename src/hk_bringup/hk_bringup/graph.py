@@ -9,6 +9,7 @@ from pathlib import Path
 import yaml
 
 from hk_common.config import ConfigError
+from hk_common.inputs import load_yaml_file
 
 from .node_runner import is_file_target
 
@@ -25,10 +26,7 @@ class NodeSpec:
 
 def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
     """Read a graph description (see config/graph.yaml); ConfigError names the file and the entry."""
-    try:
-        doc = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise ConfigError(f"{path}: cannot read the graph description: {err}") from None
+    doc = load_yaml_file(path, "graph description")
     if not isinstance(doc, dict) or set(doc) - {"namespace", "nodes"} or not isinstance(doc.get("nodes"), list):
         raise ConfigError(f"{path}: expected keys 'namespace' and 'nodes' (a list)")
     ns = doc.get("namespace", "/hk")

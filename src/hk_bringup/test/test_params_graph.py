@@ -69,7 +69,7 @@ def test_a_graph_description_resolves_files_beside_it(tmp_path):
     ("nodes:\n  - {name: a, module: m, colour: red}\n", "keys must be among"),
     ("nodes:\n  - {name: a, module: m}\n  - {name: a, module: n}\n", "unique"),
     ("nodes:\n  - {name: a, module: m, remap: [x]}\n", "'remap' must be a mapping"),
-    ("nodes: [\n", "cannot read"),
+    ("nodes: [\n", "malformed YAML"),
 ])
 def test_a_bad_graph_description_is_refused_naming_the_file(tmp_path, text, match):
     path = write(tmp_path, text, "g.yaml")

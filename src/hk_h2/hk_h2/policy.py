@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.config import ConfigError
+from hk_common.inputs import load_json_file
 
 from .task import goal_in_robot_frame, motion_angle, motion_direction
 
@@ -92,8 +93,10 @@ class LinearPolicy:
     @classmethod
     def load(cls, path: Path | str) -> LinearPolicy:
         """ConfigError naming the file if it is not a linear policy of these features."""
+        doc = load_json_file(path, "policy file")
         try:
-            doc = json.loads(Path(path).read_text())
+            if not isinstance(doc, dict):
+                raise ConfigError("not a JSON object")
             if doc.get("kind") != "linear" or tuple(doc.get("features", ())) != FEATURES:
                 raise ConfigError(f"not a linear policy over the features {FEATURES}")
             return cls(doc["weights"], float(doc["b_low"]), float(doc["b_high"]), doc.get("trained"))

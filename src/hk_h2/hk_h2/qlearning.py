@@ -13,7 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hk_common.config import ConfigError
 from hk_common.files import write_atomic
+from hk_common.inputs import load_json_file
 
 FORMAT = "hk_h2.qtables"
 VERSION = 1
@@ -59,9 +61,9 @@ def load_tables(path: str | Path, goals: int, states: int = 3, actions: int = 3)
     """Read and validate a Q-table file for ``goals`` goals; QTableError names what is wrong."""
     path = Path(path)
     try:
-        doc = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise QTableError(f"{path}: cannot read a Q-table file: {err}") from None
+        doc = load_json_file(path, "Q-table file")
+    except ConfigError as err:
+        raise QTableError(str(err)) from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT or doc.get("version") != VERSION:
         raise QTableError(f"{path}: not a {FORMAT} version {VERSION} file")
     entries = doc.get("tables")
