@@ -23,11 +23,15 @@ import yaml
 
 from hk_common.config import ConfigError, as_dict, build
 from hk_common.files import write_atomic
+from hk_common.inputs import load_yaml_file
 from hk_common.node_params import NodeParams
+from hk_common.paradigms import PARADIGMS
 from hk_common.task import TaskConfig
 from hk_h1.controllers import H1NodeParams, controller_class
 from hk_h1.homeokinetic import HomeokineticConfig
 from hk_h2.config import H2Config, H2NodeParams
+from hk_h2.policy import SHIPPED_POLICY, LinearPolicy
+from hk_h2.qlearning import QTableError, load_tables
 from hk_prepost.config import PrePostConfig
 from hk_sim.config import SimConfig, SimNodeParams
 
@@ -79,10 +83,18 @@ class ExperimentConfig:
 
     def check(self) -> None:
         """ConfigError if the sections do not fit each other: the goals in the arena, the framework and H2's
-        actions to the robot's motors."""
+        actions to the robot's motors; or if a file H2 will read (q_table_in, the policy of paradigm c) is not one
+        it can read: a run fails here, before any node starts, rather than in H2's node."""
         self.task.check_inside(self.sim.arena_size / 2)
         self.prepost.make(len(self.motors))
         self.h2.check_motors(len(self.motors))
+        if self.q_table_in:
+            try:
+                load_tables(self.q_table_in, len(self.task.goal_points))
+            except QTableError as err:
+                raise ConfigError(f"hk_h2 'q_table_in': {err}") from None
+        if PARADIGMS[self.paradigm].policy == "learned":
+            LinearPolicy.load(self.h2.policy_in or SHIPPED_POLICY)
 
     def to_params(self) -> dict:
         """The configuration as a complete ROS 2 parameters document (every key, defaults included, except
@@ -171,12 +183,7 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
     where = str(path) if path else "defaults"
     doc = {}
     if path is not None:
-        try:
-            doc = yaml.safe_load(Path(path).read_text()) or {}
-        except OSError as err:
-            raise ConfigError(f"{where}: cannot read: {err.strerror}") from None
-        except yaml.YAMLError as err:
-            raise ConfigError(f"{where}: malformed YAML: {err}") from None
+        doc = load_yaml_file(path) or {}
     task_values, sections = parse_params(doc, where)
     task = build(TaskConfig, task_values, f"{where}: /** (the task)", strict=True)
     configs, params, given, node_params = {}, {}, {}, {}
