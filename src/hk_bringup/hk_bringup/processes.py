@@ -5,6 +5,7 @@ from __future__ import annotations
 import fcntl
 import os
 import signal
+import stat
 import subprocess
 import sys
 import tempfile
@@ -20,8 +21,42 @@ class GraphError(RuntimeError):
     """The graph could not start, or a node died during the run."""
 
 
-LOCK_DIR = Path(tempfile.gettempdir())
+# Domain locks live in a directory of this user's alone (mode 0700): no other user can plant a link or a FIFO
+# there. Its lock files are opened without following a link and without blocking, and one that is not a regular
+# file of this user's is skipped, never read or written.
+LOCK_DIR = Path(tempfile.gettempdir()) / f"hk_ros_domains-{os.getuid()}"
 LOCK_PREFIX = "hk_ros_domain_"
+DOMAINS = range(100, 200)       # the domains a run takes when none is given
+MAX_DOMAIN_ID = 232             # the largest whose ports Fast DDS can compute
+_OPEN_FLAGS = os.O_NOFOLLOW | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
+
+
+def lock_dir() -> Path:
+    """LOCK_DIR, made if missing; GraphError if it is not a directory of this user's that only this user can use
+    (a link, another user's directory, or one that others may write to)."""
+    try:
+        LOCK_DIR.mkdir(mode=0o700, exist_ok=True)
+        info = os.lstat(LOCK_DIR)
+    except OSError as err:
+        raise GraphError(f"cannot use the domain lock directory {LOCK_DIR}: {err.strerror}") from None
+    if not stat.S_ISDIR(info.st_mode) or info.st_uid != os.getuid() or info.st_mode & 0o077:
+        raise GraphError(f"the domain lock directory {LOCK_DIR} must be a directory of this user's with mode 0700 "
+                         f"(remove it to have it made anew)")
+    return LOCK_DIR
+
+
+def _open_lock(path: Path, flags: int):
+    """The lock file at ``path`` as a binary file object, or None if it is no regular file of this user's (a link,
+    a FIFO, a directory: skipped) or cannot be opened."""
+    try:
+        fd = os.open(path, flags | _OPEN_FLAGS, 0o600)
+    except OSError:
+        return None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or info.st_uid != os.getuid():
+        os.close(fd)
+        return None
+    return os.fdopen(fd, "r+b" if flags & os.O_RDWR else "rb")
 
 
 class DomainLock:
@@ -30,11 +65,16 @@ class DomainLock:
 
     def __init__(self, domain_id: int | None, run_dir: Path | None = None):
         self.file = None
-        candidates = [domain_id] if domain_id is not None else range(100, 200)
-        for d in candidates:
-            if not 0 <= d <= 232:
-                raise ConfigError(f"ROS_DOMAIN_ID must be in 0..232, got {d}")
-            f = open(LOCK_DIR / f"{LOCK_PREFIX}{d}.lock", "a+")      # not "w": that would empty a held one
+        if domain_id is not None and not 0 <= domain_id <= MAX_DOMAIN_ID:
+            raise ConfigError(f"ROS_DOMAIN_ID must be in 0..{MAX_DOMAIN_ID}, got {domain_id}")
+        where = lock_dir()
+        for d in [domain_id] if domain_id is not None else DOMAINS:
+            path = where / f"{LOCK_PREFIX}{d}.lock"
+            f = _open_lock(path, os.O_RDWR | os.O_CREAT)     # no O_TRUNC: that would empty a held one
+            if f is None:
+                if domain_id is not None:
+                    raise GraphError(f"ROS_DOMAIN_ID {d}: its lock {path} is not a regular file of this user's")
+                continue
             try:
                 fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
@@ -43,11 +83,11 @@ class DomainLock:
                     raise GraphError(f"ROS_DOMAIN_ID {d} is in use by another supervisor") from None
                 continue
             f.truncate(0)
-            f.write(str(Path(run_dir).resolve()) if run_dir else "")
+            f.write(str(Path(run_dir).resolve()).encode() if run_dir else b"")
             f.flush()
             self.file, self.domain_id = f, d
             return
-        raise GraphError("no free ROS domain id in 100..199")
+        raise GraphError(f"no free ROS domain id in {DOMAINS.start}..{DOMAINS.stop - 1}")
 
     def release(self) -> None:
         if self.file:
@@ -58,16 +98,21 @@ class DomainLock:
 def running_graphs() -> list[tuple[int, str]]:
     """(domain id, run directory) of every graph whose supervisor runs on this machine now."""
     found = []
+    if not LOCK_DIR.is_dir() or LOCK_DIR.is_symlink():
+        return found
     for path in sorted(LOCK_DIR.glob(f"{LOCK_PREFIX}*.lock")):
         try:
             domain = int(path.stem.removeprefix(LOCK_PREFIX))
-            with open(path) as f:
-                try:
-                    fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)    # free: no supervisor holds it
-                except OSError:
-                    found.append((domain, f.read().strip()))
-        except (OSError, ValueError):
+        except ValueError:
             continue
+        f = _open_lock(path, os.O_RDONLY)
+        if f is None:
+            continue
+        with f:
+            try:
+                fcntl.flock(f, fcntl.LOCK_SH | fcntl.LOCK_NB)    # free: no supervisor holds it
+            except OSError:
+                found.append((domain, f.read(4096).decode(errors="replace").strip()))
     return sorted(found)
 
 
