@@ -11,16 +11,19 @@ Exit status: 0 done, 1 the graph failed (a node died, discovery timed out), 2 ba
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
 
 from hk_bringup.params import load_experiment
+from hk_bringup.processes import MAX_DOMAIN_ID
 from hk_bringup.readiness import parse_wait_for
 from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
-from hk_common.config import ConfigError
+from hk_common.config import ConfigError, build
 from hk_common.paradigms import PARADIGMS
+from hk_sim.config import SimNodeParams
 from hk_view.serving import DEFAULT_HOST, DEFAULT_PORT
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -63,6 +66,17 @@ def parse_args(argv=None):
     return ap.parse_args(argv)
 
 
+def check_flags(args) -> None:
+    """ConfigError for a flag out of range: NaN or infinite timeouts would turn the hang detection off."""
+    for flag, value in (("--stall-timeout", args.stall_timeout), ("--discovery-timeout", args.discovery_timeout)):
+        if not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"{flag} must be a positive number of seconds, got {value}")
+    if args.domain_id is not None and not 0 <= args.domain_id <= MAX_DOMAIN_ID:
+        raise ConfigError(f"--domain-id must be in 0..{MAX_DOMAIN_ID} (ROS 2 with Fast DDS), got {args.domain_id}")
+    if args.factor is not None:
+        build(SimNodeParams, {"realtime_factor": args.factor}, "--factor")
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
     say = (lambda line: None) if args.quiet else (lambda line: print(line, flush=True))
@@ -74,10 +88,7 @@ def main(argv=None) -> int:
         if args.factor is not None and not args.realtime:
             raise ConfigError("--factor sets the pace of --realtime stepping; lock-step runs as fast as it can: "
                               "add --realtime, or leave --factor out")
-        if args.factor is not None and args.factor <= 0:
-            raise ConfigError("--factor must be positive")
-        if args.stall_timeout <= 0:
-            raise ConfigError("--stall-timeout must be positive")
+        check_flags(args)
         try:
             wait_for = tuple(parse_wait_for(w) for w in args.wait_for)
         except ValueError as err:

@@ -1,6 +1,9 @@
-"""A bad configuration stops run_graph.py before anything starts, naming the file and the key."""
+"""A bad configuration, input file or flag stops run_graph.py before anything starts (exit 2, one line naming the
+file and the key or the flag, no traceback)."""
+import re
 import subprocess
 import sys
+import time
 
 import pytest
 
@@ -19,17 +22,79 @@ CASES = [
 ]
 
 
+def refused(tmp_path, *args) -> str:
+    """run_graph.py with ``args``: it must exit 2 at once with one error line and start and write nothing."""
+    run_dir = tmp_path / "run"
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), *args, "--run-dir", str(run_dir)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.startswith("error: ") and proc.stderr.count("\n") == 1, proc.stderr      # no traceback
+    assert not run_dir.exists()                            # nothing was started or written
+    assert time.perf_counter() - t0 < 20
+    return proc.stderr
+
+
 @pytest.mark.parametrize("text, match", CASES)
 def test_bad_config_is_refused_before_anything_starts(tmp_path, text, match):
-    import re
     cfg = tmp_path / "bad.yaml"
     cfg.write_text(text)
-    run_dir = tmp_path / "run"
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--config", str(cfg),
-                           "--run-dir", str(run_dir)], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 2
-    assert str(cfg) in proc.stderr and re.search(match, proc.stderr), proc.stderr
-    assert not run_dir.exists()                            # nothing was started or written
+    err = refused(tmp_path, "--config", str(cfg))
+    assert str(cfg) in err and re.search(match, err), err
+
+
+def laughs(levels: int = 9) -> str:
+    lines = ['l0: &l0 ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']
+    lines += [f"l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 9)}]" for i in range(1, levels)]
+    return "\n".join(lines) + "\n"
+
+
+@pytest.mark.parametrize("data, match", [
+    (laughs().encode(), "aliases expanded"),                               # 1.9 KB, billions of values
+    (("/**:\n  ros__parameters:\n    x: " + "[" * 2000 + "]" * 2000 + "\n").encode(), "nested deeper"),
+    ("/**:\n  ros__parameters:\n    seed: 1 # caf\xe9\n".encode("latin-1"), "not UTF-8"),
+])
+def test_a_parameters_file_bomb_is_refused_in_a_moment(tmp_path, data, match):
+    cfg = tmp_path / "bomb.yaml"
+    cfg.write_bytes(data)
+    t0 = time.perf_counter()
+    err = refused(tmp_path, "--config", str(cfg))
+    assert str(cfg) in err and re.search(match, err), err
+    assert time.perf_counter() - t0 < 10                   # (most of it the interpreter's start)
+
+
+@pytest.mark.parametrize("key, paradigm, content, match", [
+    ("q_table_in", "p", None, "cannot read"),
+    ("q_table_in", "p", "[]", "not a hk_h2.qtables version 1 file"),
+    ("q_table_in", "p", "[" * 200_000 + "]" * 200_000, "nested too deeply"),
+    ("q_table_in", "p", "/dev/zero", "not a regular file"),
+    ("policy_in", "c", None, "cannot read"),
+    ("policy_in", "c", "[]", "not a JSON object"),
+    ("policy_in", "c", "/dev/zero", "not a regular file"),
+])
+def test_a_bad_q_table_or_policy_file_is_refused_by_the_configuration(tmp_path, key, paradigm, content, match):
+    target = tmp_path / "in.json"
+    if content == "/dev/zero":
+        target = "/dev/zero"
+    elif content is not None:
+        target.write_text(content)
+    cfg = tmp_path / "cfg.yaml"
+    cfg.write_text(f"/**/hk_h2:\n  ros__parameters:\n    paradigm: {paradigm}\n    {key}: {target}\n")
+    err = refused(tmp_path, "--config", str(cfg))
+    assert re.search(match, err), err
+
+
+@pytest.mark.parametrize("flags, match", [
+    (["--realtime", "--factor", "nan"], "--factor.*realtime_factor"),
+    (["--realtime", "--factor", "1e-300"], "--factor.*realtime_factor"),
+    (["--stall-timeout", "nan"], "--stall-timeout must be a positive"),
+    (["--stall-timeout", "inf"], "--stall-timeout must be a positive"),
+    (["--discovery-timeout", "-1"], "--discovery-timeout must be a positive"),
+    (["--discovery-timeout", "nan"], "--discovery-timeout must be a positive"),
+    (["--domain-id", "500"], "--domain-id must be in 0..232"),
+])
+def test_a_flag_out_of_range_is_refused(tmp_path, flags, match):
+    assert re.search(match, refused(tmp_path, *flags))
 
 
 def test_a_corrupt_bag_is_refused(tmp_path):

@@ -152,6 +152,9 @@ class HkNode(Node):
                 self.on_params(new["params"], grouped["params"])
         except (ConfigError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
+        except Exception as err:        # a value the checks let through but the node cannot use: refused, it runs on
+            self.get_logger().error(f"refused a parameter change it could not apply: {type(err).__name__}: {err}")
+            return SetParametersResult(successful=False, reason=f"could not apply it: {type(err).__name__}: {err}")
         for section, value in new.items():
             setattr(self, section, value)
         return SetParametersResult(successful=True)

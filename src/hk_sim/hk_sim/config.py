@@ -17,7 +17,7 @@ PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3
 class SimConfig:
     robot: str = param("nimm4", "the simulated body: nimm4 (the paper's four wheels) or hexapod (six legs, "
                        "docs/hexapod.md)", choices=tuple(BODIES), read_only=True)
-    physics_dt: float = param(0.01, "physics step in s", lo=0.0, hi=0.1, lo_open=True)
+    physics_dt: float = param(0.01, "physics step in s", lo=1e-4, hi=0.1)
     substeps: int = param(10, "physics steps per control step", lo=1, hi=1000)
     arena_size: float = param(32.0, "inner side of the square arena in m", lo=2.0, hi=1000.0)
     wall_thickness: float = param(0.2, "wall thickness in m", lo=0.01, hi=10.0)
@@ -101,7 +101,7 @@ class SimConfig:
 @dataclass(frozen=True)
 class SimNodeParams(NodeParams):
     """The simulator node's parameters beyond SimConfig."""
-    realtime_factor: float = param(1.0, "real-time stepping: simulated seconds per wall-clock second", lo=0.0,
-                                   hi=1e6, lo_open=True)
+    realtime_factor: float = param(1.0, "real-time stepping: simulated seconds per wall-clock second", lo=1e-3,
+                                   hi=1e6)
     max_steps: int = param(0, "stop stepping after this many control steps (0: never)", lo=0, read_only=True)
     gui: bool = param(False, "open the pybullet window (needs a display)", read_only=True)
