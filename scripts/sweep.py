@@ -22,13 +22,10 @@ from pathlib import Path
 import numpy as np
 
 from hk_bringup.params import load_experiment
-from hk_bringup.sweep import Sweep, Task, grid_key, parse_grid, parse_seeds, run_sweep, tasks_of
+from hk_bringup.sweep import ROW, Sweep, Task, grid_key, parse_grid, parse_seeds, run_sweep, tasks_of
 from hk_common.config import ConfigError
 from hk_common.files import write_atomic
 from hk_common.paradigms import PARADIGMS
-
-ROW = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect", "collisions_normal",
-       "collisions_defect", "wall_s")
 
 
 def parse_args(argv=None):
@@ -100,17 +97,22 @@ def report(path: Path, args, sweep: Sweep, grid, outcome) -> None:
     for task, row in outcome.rows.items():
         settings.setdefault((task.paradigm, task.values), []).append(row["goals_normal"] + row["goals_defect"])
     ranked = sorted(settings.items(), key=lambda kv: -np.mean(kv[1]))
+    compute = sum(row["wall_s"] for row in outcome.rows.values())
     lines = [f"# Sweep of {args.config}", "",
-             f"{len(sweep.tasks)} tasks ({len(outcome.rows)} done, {len(outcome.failed)} failed), "
-             f"{outcome.ran} run now in {outcome.wall_s:.0f} s.", "",
+             f"{len(sweep.tasks)} tasks: {len(outcome.rows)} done, {len(outcome.failed)} failed. "
+             f"{outcome.ran} run by this command in {outcome.wall_s:.0f} s, {outcome.earlier} done by earlier ones; "
+             f"the done tasks took {compute:.0f} s of run time in all.", "",
              "| paradigm | setting | seeds | goals, normal + defective test (mean +- sd) |", "|---|---|---|---|"]
     for (p, values), goals in ranked:
         setting = ", ".join(f"{k} = {v}" for k, v in values) or "(the config's own)"
         lines.append(f"| {p} | {setting} | {len(goals)} | {np.mean(goals):.1f} +- {np.std(goals):.1f} |")
     if ranked:
-        (p, values), goals = ranked[0]
-        lines += ["", f"Best: paradigm {p}, {', '.join(f'{k} = {v}' for k, v in values) or 'the config as it is'}:"
-                      f" {np.mean(goals):.1f} goals over both tests."]
+        top = np.mean(ranked[0][1])
+        best = [(p, values) for (p, values), goals in ranked if np.mean(goals) == top]
+        named = [f"paradigm {p}, {', '.join(f'{k} = {v}' for k, v in values) or 'the config as it is'}"
+                 for p, values in best]
+        lines += ["", (f"Best: {named[0]}" if len(best) == 1 else f"A tie of {len(best)} settings: {'; '.join(named)}")
+                  + f": {top:.1f} goals over both tests (mean over seeds)."]
     if outcome.failed:
         lines += ["", "Failed:", *(f"- {t.describe()}: {err}" for t, err in outcome.failed.items())]
     write_atomic(path, "\n".join(lines) + "\n")

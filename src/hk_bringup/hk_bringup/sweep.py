@@ -28,10 +28,14 @@ import yaml
 
 from hk_common.config import ConfigError, specs
 from hk_common.files import write_atomic
+from hk_common.inputs import parse_yaml
 
 from .params import ExperimentConfig, load_experiment
 
 RETRIES = 2                 # a task whose worker died is run again up to this many times
+# The fields of a task's row (its summary.json) that the sweep reports.
+ROW = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect", "collisions_normal",
+       "collisions_defect", "wall_s")
 SECTIONS = ("sim", "task", "h1", "prepost", "h2")
 # What a paradigm needs beyond its name when a sweep sets it on another paradigm's file: the paper's m is the
 # manual steering, the greedy choice under the prior (config/paper_m.yaml).
@@ -63,16 +67,26 @@ def grid_key(cfg: ExperimentConfig, key: str) -> tuple[str, str]:
     return found[0], name
 
 
+def _unique(values: list) -> list:
+    """``values`` without repeats, in their order (a value given twice is one task, not two)."""
+    out = []
+    for v in values:
+        if not any(v == u and type(v) is type(u) for u in out):
+            out.append(v)
+    return out
+
+
 def parse_grid(text: str) -> tuple[str, list]:
-    """'KEY=V1,V2,...' as (KEY, [values]); each value read as YAML (1e-2, 0.5, true, text)."""
+    """'KEY=V1,V2,...' as (KEY, [values]); each value read as YAML 1.2 (1e-2 and 0.5 are numbers, true a
+    bool, anything else text), repeats dropped."""
     key, sep, values = text.partition("=")
-    if not sep or not key or not values:
+    if not sep or not key.strip() or not values:
         raise ValueError(f"--grid {text!r}: write KEY=V1,V2,... (e.g. h1.eps=0.05,0.1)")
-    return key.strip(), [yaml.safe_load(v) for v in values.split(",")]
+    return key.strip(), _unique([parse_yaml(v, f"--grid {key.strip()}") for v in values.split(",")])
 
 
 def parse_seeds(text: str) -> list[int]:
-    """'1-10', '1,3,5' or '1-3,7'."""
+    """'1-10', '1,3,5' or '1-3,7', repeats dropped."""
     out = []
     for part in filter(None, text.split(",")):
         a, sep, b = part.partition("-")
@@ -82,7 +96,7 @@ def parse_seeds(text: str) -> list[int]:
             raise ValueError(f"--seeds {text!r}: write e.g. 1-10 or 1,3,5") from None
     if not out:
         raise ValueError("--seeds: no seed given")
-    return out
+    return _unique(out)
 
 
 @dataclass(frozen=True)
@@ -129,11 +143,13 @@ class Sweep:
         return self.out / "runs" / task.name
 
     def finished(self, task: Task) -> dict | None:
-        """The task's row if its run is complete for its configuration as it is now."""
+        """The task's row if its run is complete for its configuration as it is now; None (the task runs again)
+        for a summary that is missing, unreadable, foreign or lacks a field of the row."""
         try:
-            summary = json.loads((self.run_dir(task) / "summary.json").read_text())
-            ok = summary.get("complete") and summary.get("fingerprint") == fingerprint(self.config(task))
-        except (OSError, json.JSONDecodeError, ConfigError):
+            summary = json.loads((self.run_dir(task) / "summary.json").read_bytes().decode())
+            ok = (isinstance(summary, dict) and summary.get("complete") is True and all(k in summary for k in ROW)
+                  and summary.get("fingerprint") == fingerprint(self.config(task)))
+        except (OSError, ValueError, RecursionError, ConfigError):      # (UnicodeDecodeError, JSONDecodeError)
             return None
         return summary if ok else None
 
@@ -165,7 +181,8 @@ class Outcome:
     rows: dict[Task, dict]                 # every finished task's row, those of earlier runs included
     failed: dict[Task, str]                # task -> its error
     wall_s: float
-    ran: int
+    ran: int                               # tasks this call ran
+    earlier: int = 0                       # tasks found done by an earlier call
 
 
 def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = None,
@@ -175,6 +192,7 @@ def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = 
     import dask
     from dask.distributed import Client, LocalCluster, as_completed
     rows = {t: row for t in sweep.tasks if (row := sweep.finished(t)) is not None}
+    earlier = len(rows)
     todo = [t for t in sweep.tasks if t not in rows]
     failed: dict[Task, str] = {}
     for t in todo:
@@ -189,7 +207,7 @@ def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = 
     for t, err in failed.items():
         progress(f"  failed: {t.describe()}: {err}")
     if not todo:
-        return Outcome(rows, failed, 0.0, 0)
+        return Outcome(rows, failed, 0.0, 0, len(rows))
     cluster = None
     if scheduler is None:
         # Without the workers' statistical profiler: sampling the task's stack every 10 ms takes the GIL from a
@@ -221,7 +239,7 @@ def run_sweep(sweep: Sweep, scheduler: str | None = None, workers: int | None = 
         client.close()
         if cluster is not None:
             cluster.close()
-    return Outcome(rows, failed, time.perf_counter() - t0, len(todo))
+    return Outcome(rows, failed, time.perf_counter() - t0, len(todo), earlier)
 
 
 def tasks_of(grid: Iterable[tuple[str, list]], paradigms: Iterable[str], seeds: Iterable[int]) -> list[Task]:
