@@ -19,6 +19,7 @@ from pathlib import Path
 from hk_bringup.params import load_experiment
 from hk_bringup.processes import MAX_DOMAIN_ID
 from hk_bringup.readiness import parse_wait_for
+from hk_bringup.rundir import claim_run_dir
 from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
 from hk_common.config import ConfigError, build
@@ -49,7 +50,10 @@ def parse_args(argv=None):
     ap.add_argument("--video", type=Path, metavar="FILE", help="after the run, render it to this video file "
                     "(.mp4; headless, pybullet's software renderer; see scripts/render_video.py)")
     ap.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID of the graph (default: first free from 100)")
-    ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>)")
+    ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>); "
+                    "it must be new or empty")
+    ap.add_argument("--overwrite", action="store_true", help="replace the run already in --run-dir (its files "
+                    "are removed first)")
     ap.add_argument("--discovery-timeout", type=float, default=30.0, help="seconds to wait for all nodes")
     ap.add_argument("--stall-timeout", type=float, default=30.0, help="lock-step: stop a run that advances no "
                     "step for this many seconds (a node hangs or a message was lost)")
@@ -97,6 +101,7 @@ def main(argv=None) -> int:
             raise ConfigError("--foxglove-host is the address of the live view: add --foxglove [PORT]")
         viewer = None if args.foxglove is None else (args.foxglove_host or DEFAULT_HOST, args.foxglove)
         run_dir = args.run_dir or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}_{cfg.paradigm}_s{cfg.seed}"
+        claim_run_dir(run_dir, args.overwrite)
         sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
                          stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor or 1.0,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
@@ -116,6 +121,10 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"interrupted; what was recorded so far is in {run_dir}", file=sys.stderr)
         return 130
+    except OSError as err:                      # a full or failing disk: the run's files are incomplete
+        print(f"error: cannot write {err.filename or run_dir}: {err.strerror or err}; the run is not complete",
+              file=sys.stderr)
+        return 1
     goals = [f"{summary[f'goals_{w}']} in the {'normal' if w == 'normal' else 'defective'} test"
              + ("" if seen == "complete" else " (so far)")
              for w, seen in summary["test_windows"].items() if seen != "not reached"]

@@ -53,7 +53,10 @@ class BagWriter:
 
     def write(self, topic: str, data: bytes, log_ns: int | None = None) -> None:
         t = time.time_ns() if log_ns is None else log_ns
-        self._writer.add_message(self.channels[topic], log_time=t, data=data, publish_time=t)
+        try:
+            self._writer.add_message(self.channels[topic], log_time=t, data=data, publish_time=t)
+        except OSError as err:                  # a full disk: say which file it hit
+            raise OSError(err.errno, err.strerror, str(self.directory / BAG_FILE)) from None
         self.counts[topic] += 1
         self.first_ns = t if self.first_ns is None else self.first_ns
         self.last_ns = t
@@ -65,8 +68,12 @@ class BagWriter:
     def close(self) -> None:
         if self.closed:
             return
-        self._writer.finish()
-        self._file.close()
+        try:
+            self._writer.finish()
+        except OSError as err:
+            raise OSError(err.errno, err.strerror, str(self.directory / BAG_FILE)) from None
+        finally:
+            self._file.close()
         start = self.first_ns or time.time_ns()
         duration = (self.last_ns or start) - start
         total = sum(self.counts.values())

@@ -89,8 +89,12 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
     if write_config:
         cfg.dump(run_dir / "config.yaml")
     tmp = run_dir / ".trajectory.csv.tmp"
-    np.savetxt(tmp, trace, delimiter=",", header=",".join(trace_columns(cfg.motors)), comments="", fmt="%.17g")
-    tmp.replace(run_dir / "trajectory.csv")
+    try:
+        np.savetxt(tmp, trace, delimiter=",", header=",".join(trace_columns(cfg.motors)), comments="", fmt="%.17g")
+        tmp.replace(run_dir / "trajectory.csv")
+    except OSError as err:                      # (a full disk: no half-written file stays behind)
+        tmp.unlink(missing_ok=True)
+        raise OSError(err.errno, err.strerror, str(run_dir / "trajectory.csv")) from None
     if tables is not None:
         save_tables(run_dir / "q_tables.json", tables)
     if h1 is not None:

@@ -31,6 +31,7 @@ from hk_common.files import write_atomic
 from hk_common.inputs import parse_yaml
 
 from .params import ExperimentConfig, load_experiment
+from .rundir import claim_run_dir
 
 RETRIES = 2                 # a task whose worker died is run again up to this many times
 # The fields of a task's row (its summary.json) that the sweep reports.
@@ -159,11 +160,12 @@ def run_task(sweep: Sweep, task: Task) -> dict:
     from .batch import run_batch
     cfg = sweep.config(task)
     run_dir = sweep.run_dir(task)
+    claim_run_dir(run_dir, overwrite=True)          # what an earlier, unfinished run of the task left
     if sweep.graph:
-        run_dir.mkdir(parents=True, exist_ok=True)
-        cfg.dump(run_dir / "experiment.yaml")
+        params = run_dir.with_name(f"{task.name}.yaml")
+        cfg.dump(params)
         proc = subprocess.run([sys.executable, str(Path(__file__).resolve().parents[3] / "scripts" / "run_graph.py"),
-                               "--quiet", "--config", str(run_dir / "experiment.yaml"), "--run-dir", str(run_dir)],
+                               "--quiet", "--config", str(params), "--run-dir", str(run_dir)],
                               capture_output=True, text=True)
         if proc.returncode != 0:
             raise RuntimeError(f"graph run failed: {proc.stderr.strip()[-500:]}")

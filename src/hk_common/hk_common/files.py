@@ -17,6 +17,8 @@ def write_atomic(path: Path, text: str) -> None:
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)       # mkstemp makes 0600; give it the permissions of a normal file
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         os.unlink(tmp)
+        if isinstance(err, OSError) and err.filename is None:      # (a full disk: say which file it hit)
+            raise OSError(err.errno, err.strerror, str(path)) from None
         raise
