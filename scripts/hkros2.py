@@ -281,11 +281,17 @@ def find_graph(args) -> tuple[int, dict[str, set[str]] | None]:
 
 
 def run_graph_info(run_dir: Path) -> tuple[int, dict[str, set[str]]]:
+    """The domain and the nodes of the graph that runs ``run_dir`` now; SystemExit if its run has ended (its
+    domain may serve another graph by now: a tool must not talk to that one)."""
+    from hk_bringup.processes import running_graphs
     try:
         info = json.loads((run_dir / "graph.json").read_text())
     except (OSError, ValueError) as err:
         raise SystemExit(f"{run_dir}: no readable graph.json ({getattr(err, 'strerror', None) or err}): not a run "
                          f"directory of run_graph.py, or its graph has not come up yet") from None
+    if (info.get("domain_id"), str(run_dir.resolve())) not in running_graphs():
+        raise SystemExit(f"{run_dir}: its run has ended (no supervisor holds ROS domain {info.get('domain_id')} "
+                         f"for it now); the run directory holds what it recorded")
     ns = info.get("namespace", "/hk").rstrip("/")
     return info["domain_id"], {"nodes": {f"{ns}/{n}" for n in info.get("nodes", info.get("pids", {}))},
                                "topics": set(info.get("topics", []))}

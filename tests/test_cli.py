@@ -87,3 +87,14 @@ def test_a_bad_run_directory_or_command_is_a_clear_error(tmp_path):
     assert code == 1 and "no readable graph.json" in err and "Traceback" not in err
     code, out, err = hkros2("--run", str(tmp_path), "node", "info")
     assert code == 2 and "'node info' takes 1 argument(s), got 0" in err
+
+
+def test_a_run_that_has_ended_is_refused_not_mistaken_for_the_graph_now_on_its_domain(tmp_path):
+    run_dir = tmp_path / "ended"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--quiet", "--steps", "10",
+                           "--run-dir", str(run_dir)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    t0 = time.monotonic()
+    code, out, err = hkros2("--run", str(run_dir), "node", "list")
+    assert code == 1 and "its run has ended" in err and out == "" and "Traceback" not in err
+    assert time.monotonic() - t0 < 10
