@@ -116,5 +116,31 @@ def test_a_hung_node_stops_the_run_with_a_clear_error(tmp_path):
         with contextlib.suppress(ProcessLookupError):      # (the supervisor has killed it by now)
             os.kill(info["pids"]["hk_h1"], signal.SIGCONT)
     assert code == 1 and took < 3 + 6
-    assert "no progress for 3 s" in proc.stderr.read()
+    err = proc.stderr.read()
+    assert "no progress for 3 s" in err and "(from hk_h1)" in err and "last step per topic: " in err, err
     assert (tmp_path / "summary.json").exists()
+
+
+@pytest.mark.timeout(120)
+def test_an_h1_answering_with_a_wrong_step_is_refused_and_the_stall_names_it(tmp_path):
+    import shutil
+    import subprocess
+    import sys
+
+    import yaml
+
+    from graph_helpers import ROOT
+    doc = yaml.safe_load((ROOT / "config" / "graph.yaml").read_text())
+    doc["nodes"] = [n if n["name"] != "hk_h1" else {"name": "hk_h1", "module": "wrong_step_h1.py", "framework": True}
+                    for n in doc["nodes"]]
+    shutil.copy(ROOT / "tests" / "foreign" / "wrong_step_h1.py", tmp_path)
+    (tmp_path / "graph.yaml").write_text(yaml.safe_dump(doc))
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--graph",
+                           str(tmp_path / "graph.yaml"), "--steps", "50", "--stall-timeout", "3", "--quiet",
+                           "--run-dir", str(tmp_path / "run")], capture_output=True, text=True, timeout=100)
+    assert proc.returncode == 1
+    err = proc.stderr
+    # hk_post refused H1's answer for step 0 (numbered 1), so it has no motor command of step 0 to send.
+    assert "no progress for 3 s" in err and "waiting for motor_commands of step 0 (from hk_post)" in err, err
+    assert "last step per topic: " in err and "motor_commands -1" in err
+    assert "refused messages: hk_post 1 (last: input 0: step 1 skips ahead of step 0" in err, err

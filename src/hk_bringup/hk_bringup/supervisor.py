@@ -86,6 +86,7 @@ class Supervisor:
         self.rss_mb = {}
         self.recorded_through = None    # lock-step: the last step the bag holds on every per-step topic
         self.published: set[str] = set()       # the topics that had publishers when the run started
+        self.publishers_of: dict[str, list[str]] = {}   # topic -> the nodes that published it then
         self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
         self.recorder = None                   # here, with one process per node
 
@@ -262,6 +263,7 @@ class Supervisor:
                 raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
                                  f"for: {'; '.join(missing) or 'the graph to settle'}")
         self.published = {t for t, names in view.publishers.items() if names}
+        self.publishers_of = {t: list(names) for t, names in view.publishers.items() if names}
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -293,8 +295,7 @@ class Supervisor:
             if self.newest != progress:
                 progress, progress_at = self.newest, time.monotonic()
             elif lockstep and time.monotonic() - progress_at > self.stall_timeout:
-                raise GraphError(f"no progress for {self.stall_timeout:g} s at step {progress}: a node hangs or a "
-                                 f"message of that step never arrived; see the nodes' logs and /diagnostics")
+                raise GraphError(self.stall_message(steps, progress))
             if not lockstep and steps.get("pose", -1) >= last_step:
                 # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
                 last_pose_at = last_pose_at or time.monotonic()
@@ -311,6 +312,20 @@ class Supervisor:
         import psutil
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
+
+    def stall_message(self, steps: dict[str, int], progress: int) -> str:
+        """What a lock-step run that stopped advancing waits for: the topics furthest behind, the nodes that
+        publish them, the last step of every topic, and the messages the nodes refused (a wrong step, say)."""
+        topics = sorted(self.published)
+        behind = min((steps.get(t, -1) for t in topics), default=-1)
+        waiting = [f"{t} of step {behind + 1} (from {', '.join(self.publishers_of.get(t, ['?']))})"
+                   for t in topics if steps.get(t, -1) == behind]
+        refused = [f"{node} {r['rejected_messages']} (last: {r.get('last_rejection', '')})"
+                   for node, r in sorted(self.reports.items()) if r.get("rejected_messages", "0") not in ("", "0")]
+        return (f"no progress for {self.stall_timeout:g} s at step {progress}: waiting for {'; '.join(waiting)}; "
+                f"last step per topic: {', '.join(f'{t} {steps.get(t, -1)}' for t in topics)}"
+                + (f"; refused messages: {'; '.join(refused)}" if refused else "")
+                + "; see the nodes' logs (logs/) and /diagnostics")
 
     def finish_recording(self, executor) -> None:
         """With the nodes stopped, take what is still queued for the recorder; in lock-step the trace then ends at

@@ -11,28 +11,31 @@ class StepJoin:
 
     ``offsets[i]`` says which step of input i belongs to output step k (0: the same step, -1: the previous one);
     ``initial[i]`` stands in for steps before 0. When all inputs of the next step are there, ``emit(k, values)``
-    is called, strictly in step order. Duplicates, steps already emitted and steps far ahead are refused with a
-    reason (foreign or replayed messages are never paired with the wrong step).
+    is called, strictly in step order. Each input's one publisher sends steps 0, 1, 2, ... in order (reliable,
+    keep-all), so a message that is not the next step of its input is refused with a reason: a duplicate, a late
+    one, or one that skips ahead (a node answering with a wrong step, a foreign or replayed message); it is never
+    paired with a step.
     """
 
-    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None,
-                 window: int = 1000):
+    def __init__(self, n_inputs: int, emit: Callable[[int, list], None], offsets=None, initial=None):
         self.offsets = list(offsets or [0] * n_inputs)
         self.initial = list(initial or [None] * n_inputs)
-        self.emit, self.window = emit, window
+        self.emit = emit
         self.pending = [dict() for _ in range(n_inputs)]
+        self.expected = [0] * n_inputs       # the next step each input must bring
         self.next = 0
 
     def push(self, i: int, step: int, values) -> str | None:
         """Add input i of ``step``; return a reason string if it was refused."""
-        target = step - self.offsets[i]      # the output step this message serves
-        if target < self.next:
-            return f"input {i}: step {step} is out of date (expecting step {self.next + self.offsets[i]})"
-        if target > self.next + self.window:
-            return f"input {i}: step {step} is too far ahead of step {self.next + self.offsets[i]}"
-        if target in self.pending[i]:
-            return f"input {i}: duplicate message for step {step}"
-        self.pending[i][target] = values
+        if step != self.expected[i]:
+            if step > self.expected[i]:
+                return (f"input {i}: step {step} skips ahead of step {self.expected[i]} (a wrong step, or a "
+                        f"message from outside the graph)")
+            if step - self.offsets[i] in self.pending[i]:
+                return f"input {i}: duplicate message for step {step}"
+            return f"input {i}: step {step} is out of date (expecting step {self.expected[i]})"
+        self.expected[i] = step + 1
+        self.pending[i][step - self.offsets[i]] = values      # (the output step this message serves)
         while True:
             k = self.next
             row = []

@@ -15,10 +15,11 @@ def test_step_join_pairs_inputs_by_step_in_order_with_offsets():
 
 @pytest.mark.parametrize("pushes, reason", [
     ([(0, 0), (1, 0), (0, 0)], "out of date"),
-    ([(0, 1), (0, 1)], "duplicate"),
-    ([(0, 2000)], "too far ahead"),
+    ([(0, 0), (0, 0)], "duplicate"),
+    ([(0, 1)], "skips ahead of step 0"),                    # an answer under the next step's number
+    ([(0, 0), (0, 2000)], "skips ahead of step 1"),
 ])
-def test_step_join_refuses_duplicates_late_and_far_ahead_messages(pushes, reason):
+def test_step_join_refuses_duplicates_late_and_skipping_messages(pushes, reason):
     join = StepJoin(2, lambda k, row: None)
     results = [join.push(i, step, None) for i, step in pushes]
     assert results[:-1] == [None] * (len(pushes) - 1) and reason in results[-1]
