@@ -19,6 +19,8 @@ TRACE_TOPICS = ("pose", "wheel_velocities", "task", "motor_commands", "b")   # w
 POSE_XY_YAW = slice(POSE.index("x"), POSE.index("yaw") + 1)
 ACTIVE_GOAL = TASK.index("active_goal")
 CLOCK = "/clock"        # recorded beside the graph's topics; its key in last_step and the readiness view
+PARAMETER_EVENTS = "/parameter_events"      # rclpy's record of every parameter change, recorded for the graph's
+PARAMETER_EVENT = "rcl_interfaces/msg/ParameterEvent"      # nodes
 
 
 class Recorder:
@@ -43,6 +45,7 @@ class Recorder:
         self.last_step: dict[str, int] = {}
         types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
         types[CLOCK] = "rosgraph_msgs/msg/Clock"
+        types[PARAMETER_EVENTS] = PARAMETER_EVENT
         self.scene, self.tap = scene, tap
         self.poses: dict[int, tuple[int, float, float, float]] = {}     # step -> (log time, x, y, yaw)
         self.active: dict[int, int] = {}                                # step -> the active goal
@@ -78,12 +81,27 @@ class Recorder:
             self.subs.append(raw_subscription(node, Float64MultiArray, full, callback, LOCKSTEP_QOS))
         self.topic_index[CLOCK] = len(self.subs)
         self.subs.append(raw_subscription(node, Clock, CLOCK, self.on_clock, LOCKSTEP_QOS))
+        from rcl_interfaces.msg import ParameterEvent
+        from rclpy.qos import qos_profile_parameter_events
+        self.namespace = namespace
+        self.parameter_changes: list[dict] = []
+        self.subs.append(node.create_subscription(ParameterEvent, PARAMETER_EVENTS, self.on_parameter_event,
+                                                  qos_profile_parameter_events, raw=True))
 
     def on_clock(self, raw: bytes) -> None:
         self.bag.write(CLOCK, raw)
         if self.tap is not None:
             self.tap(CLOCK, raw)
         self.last_step[CLOCK] = count_clock(self.last_step)
+
+    def on_parameter_event(self, raw: bytes) -> None:
+        """A change of a parameter of one of the graph's nodes goes into the bag; others' (and the declarations
+        at a node's start) do not."""
+        changes = parameter_changes(raw, self.namespace)
+        if changes:
+            self.bag.write(PARAMETER_EVENTS, raw)
+            at = self.last_step.get("pose", -1) + 1          # (rclpy stamps the event with wall-clock time)
+            self.parameter_changes += [{**c, "step": at} for c in changes]
 
     def matched_publishers(self, topic: str) -> int:
         """How many publishers of ``topic`` (relative name, or CLOCK) this recorder's subscription has matched."""
@@ -116,6 +134,21 @@ def decoded(topic: str, layout, raw: bytes) -> list[float] | None:
     except (BadMessage, CdrError):
         return None
     return [step, *values]
+
+
+def parameter_changes(raw: bytes, namespace: str) -> list[dict]:
+    """The changes of one ParameterEvent (CDR) of a node in ``namespace``: node, parameter and value; [] for
+    another node's event or one that changes nothing (the declarations at a node's start)."""
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.serialization import deserialize_message
+    event = deserialize_message(raw, ParameterEvent)
+    if not event.node.startswith(f"{namespace.rstrip('/')}/"):
+        return []
+    def plain(value):                   # (arrays come as array.array)
+        return value if isinstance(value, (str, bool, int, float)) else list(value)
+    return [{"node": event.node, "parameter": p.name, "value": plain(parameter_value_to_python(p.value))}
+            for p in event.changed_parameters]
 
 
 def count_clock(last_steps: dict[str, int]) -> int:

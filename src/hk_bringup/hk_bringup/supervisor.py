@@ -40,7 +40,17 @@ from .graph import NodeSpec, load_graph, node_args
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
-from .recorder import CLOCK, TRACE_TOPICS, Recorder, count_clock, decoded, parse_report, recorded_through
+from .recorder import (
+    CLOCK,
+    PARAMETER_EVENTS,
+    TRACE_TOPICS,
+    Recorder,
+    count_clock,
+    decoded,
+    parameter_changes,
+    parse_report,
+    recorded_through,
+)
 from .results import summarize, trace_columns, trace_row, write_run_dir
 
 TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries of a task message
@@ -88,6 +98,7 @@ class Supervisor:
         self.published: set[str] = set()       # the topics that had publishers when the run started
         self.publishers_of: dict[str, list[str]] = {}   # topic -> the nodes that published it then
         self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
+        self.parameter_changes: list[dict] = []   # composed: read from the bag at the end
         self.recorder = None                   # here, with one process per node
 
     # -- the run -----------------------------------------------------------------------------------------------
@@ -355,6 +366,9 @@ class Supervisor:
         for full, _, raw in messages:
             if full == CLOCK:
                 last_steps[CLOCK] = count_clock(last_steps)
+            elif full == PARAMETER_EVENTS:        # from the step after the newest pose recorded before it
+                self.parameter_changes += [{**c, "step": last_steps.get("pose", -1) + 1}
+                                           for c in parameter_changes(raw, self.namespace)]
             topic = full[len(prefix):] if full.startswith(prefix) else None
             message = decoded(topic, self.topics[topic], raw) if topic in self.topics else None
             if message is None:
@@ -412,8 +426,12 @@ class Supervisor:
     def write_outputs(self, wall: float, complete: bool) -> dict:
         trace = self.trace()
         stepping_s = (self.ended or time.perf_counter()) - self.started if self.started else 0.0
+        changes = self.recorder.parameter_changes if self.recorder is not None else self.parameter_changes
         summary = summarize(self.cfg, trace, wall, complete, "composed" if self.composed else "processes",
                             stepping_s=stepping_s, steps_per_s=len(trace) / stepping_s if stepping_s > 0 else 0.0,
-                            rss_mb=self.rss_mb, stepping=self.stepping)
+                            rss_mb=self.rss_mb, stepping=self.stepping,
+                            # config.yaml is the run's start; what changed while it ran is here (and in the bag)
+                            changed_while_running=bool(changes),
+                            parameter_changes=changes)
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
         return summary

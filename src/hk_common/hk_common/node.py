@@ -108,6 +108,7 @@ class HkNode(Node):
                        if getattr(self, section) is not None for s in specs(type(getattr(self, section)))}
         self.rejected = 0
         self.last_rejection = ""
+        self.last_step = -1                    # the newest step of any input (a parameter change is logged with it)
         self._last_warning = 0.0
         self._inputs: list[tuple[str, object]] = []
         self.foreign = {}                      # input topic -> most publishers seen on it beyond the one expected
@@ -156,6 +157,11 @@ class HkNode(Node):
             self.get_logger().error(f"refused a parameter change it could not apply: {type(err).__name__}: {err}")
             return SetParametersResult(successful=False, reason=f"could not apply it: {type(err).__name__}: {err}")
         for section, value in new.items():
+            for name, changed in grouped[section].items():
+                # Provenance: a run changed while it runs says so in its log (and the recorder keeps the
+                # /parameter_events that rclpy publishes for it).
+                self.get_logger().info(f"parameter {name} changed at step {self.last_step + 1}: "
+                                       f"{getattr(getattr(self, section), name)!r} -> {changed!r}")
             setattr(self, section, value)
         return SetParametersResult(successful=True)
 
@@ -241,6 +247,8 @@ class HkNode(Node):
             except (BadMessage, cdr.CdrError) as err:
                 self.reject(str(err))
                 return
+            if step > self.last_step:
+                self.last_step = step
             callback(step, values)
         sub = intra.raw_subscription(self, Float64MultiArray, topic, on_raw, LOCKSTEP_QOS)
         self._inputs.append((topic, sub))
