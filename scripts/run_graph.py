@@ -23,6 +23,7 @@ from hk_bringup.rundir import claim_run_dir
 from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
 from hk_common.config import ConfigError, build
+from hk_common.inputs import load_yaml_file
 from hk_common.paradigms import PARADIGMS
 from hk_sim.config import SimNodeParams
 from hk_view.serving import DEFAULT_HOST, DEFAULT_PORT
@@ -66,8 +67,29 @@ def parse_args(argv=None):
                     "import docs/foxglove_layout.json there once)")
     ap.add_argument("--foxglove-host", metavar="HOST", help=f"with --foxglove: the address to listen on (default "
                     f"{DEFAULT_HOST}, this machine only; 0.0.0.0 for every interface)")
+    ap.add_argument("--rerun", type=Path, metavar="RUN_DIR", help="run again what RUN_DIR ran: its config.yaml, "
+                    "graph.yaml, steps and stepping (same seed and nodes: the same trajectory); give --run-dir for "
+                    "the new run")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap.parse_args(argv)
+
+
+def rerun_args(args) -> None:
+    """Set the flags that repeat the run in ``args.rerun``; ConfigError if it is not a run directory."""
+    run = args.rerun
+    for name in ("config.yaml", "graph.yaml"):
+        if not (run / name).is_file():
+            raise ConfigError(f"--rerun {run}: no {name} (not a run directory of run_graph.py)")
+    doc = load_yaml_file(run / "config.yaml")
+    try:
+        common, sim = doc["/**"]["ros__parameters"], doc["/**/hk_sim"]["ros__parameters"]
+    except (KeyError, TypeError):
+        raise ConfigError(f"--rerun {run}: config.yaml has no /** and /**/hk_sim parameters") from None
+    args.config, args.graph = run / "config.yaml", run / "graph.yaml"
+    args.steps = args.steps or sim.get("max_steps") or None
+    args.realtime = args.realtime or common.get("stepping") == "realtime"
+    if args.realtime and args.factor is None:
+        args.factor = sim.get("realtime_factor")
 
 
 def check_flags(args) -> None:
@@ -85,6 +107,8 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     say = (lambda line: None) if args.quiet else (lambda line: print(line, flush=True))
     try:
+        if args.rerun:
+            rerun_args(args)
         overrides = {"seed": args.seed} if args.seed is not None else {}
         cfg = load_experiment(args.config, paradigm=args.paradigm, **overrides)
         if args.steps is not None and args.steps < 1:

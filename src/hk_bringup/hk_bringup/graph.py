@@ -3,12 +3,14 @@ remaps and parameters, whether it belongs to the framework around H1; and the RO
 with. Imports no rclpy."""
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
 
 from hk_common.config import ConfigError
+from hk_common.files import write_atomic
 from hk_common.inputs import load_yaml_file
 
 from .node_runner import is_file_target
@@ -69,3 +71,44 @@ def node_args(spec: NodeSpec, namespace: str, params: Path) -> list[str]:
     for key, value in spec.params.items():
         args += ["-p", _param_arg(key, value)]
     return args
+
+
+STOCK_PACKAGES = ("hk_sim", "hk_h1", "hk_prepost", "hk_h2")     # the project's own nodes come from these
+
+
+def provenance(spec: NodeSpec, graph_dir: Path) -> dict:
+    """What runs as node ``spec``: its module or executable, the file that holds it and that file's sha256, and
+    whether it is the project's own node (stock) or a user's (swapped)."""
+    import hashlib
+    import importlib.machinery
+    import importlib.util
+    import shutil
+    target = spec.module or spec.executable
+    if spec.executable:
+        path = shutil.which(spec.executable)
+    elif is_file_target(spec.module):
+        path = spec.module
+    else:
+        found = importlib.machinery.PathFinder.find_spec(spec.module.partition(".")[0],
+                                                         [str(graph_dir)] + sys.path)
+        if found is not None and "." in spec.module:
+            found = importlib.util.find_spec(spec.module)
+        path = found.origin if found is not None else None
+    digest = None
+    if path and Path(path).is_file():
+        digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    stock = bool(spec.module and not is_file_target(spec.module) and spec.module.partition(".")[0] in STOCK_PACKAGES)
+    return {"name": spec.name, "module" if spec.module else "executable": target, "file": path, "sha256": digest,
+            "stock": stock}
+
+
+def dump_graph(path: Path, namespace: str, nodes: list[NodeSpec]) -> None:
+    """The graph description as it ran (file targets with their absolute paths), for --rerun."""
+    entries = []
+    for n in nodes:
+        entry = {"name": n.name, **({"module": n.module} if n.module else {"executable": n.executable})}
+        entry.update({k: v for k, v in (("remap", n.remap), ("params", n.params)) if v})
+        if n.framework:
+            entry["framework"] = True
+        entries.append(entry)
+    write_atomic(path, yaml.safe_dump({"namespace": namespace, "nodes": entries}, sort_keys=False))

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.files import write_atomic
+from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.task import GoalReferee
 from hk_common.topics import POSE
@@ -81,9 +82,10 @@ def summarize(cfg: ExperimentConfig, trace: np.ndarray, wall: float, complete: b
 
 
 def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summary: dict,
-                  tables: list | None, write_config: bool = True, h1=None) -> None:
+                  tables: list | None, write_config: bool = True, h1=None, swapped: dict | None = None) -> None:
     """config.yaml (every parameter), trajectory.csv (exact doubles), q_tables.json, h1_state.json (H1's
-    controller ``h1``), trace.png, and last summary.json; each file is complete or absent, never half-written."""
+    controller ``h1``), trace.png (titled with the body, H1, H2 and paradigm that ran, and the nodes ``swapped``
+    for a user's: node -> module), and last summary.json; each file is complete or absent, never half-written."""
     from hk_sim.trace import plot_traces
     run_dir.mkdir(parents=True, exist_ok=True)
     if write_config:
@@ -100,7 +102,11 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
     if h1 is not None:
         save_state(run_dir / "h1_state.json", h1)
     a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
-    title = f"paradigm {cfg.paradigm}, seed {cfg.seed}: "
+    swapped = swapped or {}
+    h1_name = swapped.get("hk_h1", f"H1 {cfg.h1_controller}") if PARADIGMS[cfg.paradigm].framework else "no H1"
+    h2_name = swapped.get("hk_h2", f"H2 {PARADIGMS[cfg.paradigm].policy.replace('_', ' ')}")
+    others = [f"{n} {m}" for n, m in sorted(swapped.items()) if n not in ("hk_h1", "hk_h2")]
+    title = f"{', '.join([cfg.sim.robot, h1_name, h2_name, *others])}; paradigm {cfg.paradigm}, seed {cfg.seed}: "
     if len(trace) > a:
         part = "" if len(trace) >= b else f" (to {len(trace) * cfg.sim.control_dt:.0f} s)"
         title += f"normal test{part}, {summary['goals_normal']} goals"

@@ -36,7 +36,7 @@ from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
 
 from .bag import BagError, read_bag
-from .graph import NodeSpec, load_graph, node_args
+from .graph import NodeSpec, dump_graph, load_graph, node_args, provenance
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
@@ -75,6 +75,8 @@ class Supervisor:
         self.paradigm = PARADIGMS[cfg.paradigm]
         # The framework's nodes (pre, H1, post) run only in the paradigms that use it.
         self.nodes = [n for n in specs if self.paradigm.framework or not n.framework]
+        self.graph_specs = specs
+        self.provenance = [provenance(n, graph_dir) for n in self.nodes]
         if composed and any(n.executable for n in self.nodes):
             raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
         self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
@@ -182,6 +184,7 @@ class Supervisor:
             doc["/**/hk_h1"]["ros__parameters"]["h1_state_out"] = str((self.run_dir / "h1_state.json").resolve())
         path = self.run_dir / "config.yaml"
         path.write_text(yaml.safe_dump(doc, sort_keys=False))
+        dump_graph(self.run_dir / "graph.yaml", self.namespace, self.graph_specs)     # (for --rerun)
         if self.viewer is not None:      # the viewer draws the simulator's arena; the task it has from /**
             host, port = self.viewer
             viewer = {**doc["/**/hk_sim"]["ros__parameters"], "host": host, "port": port}
@@ -222,7 +225,8 @@ class Supervisor:
         """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
         info = {"domain_id": domain_id, "namespace": self.namespace, "supervisor_pid": os.getpid(),
                 "nodes": [n.name for n in self.nodes] + [RECORDER] + ([VIEWER] if self.viewer else []),
-                "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids}
+                "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids,
+                "node_sources": self.provenance}
         (self.run_dir / "graph.json").write_text(json.dumps(info, indent=1))
 
     def graph_view(self, node, client) -> GraphView:
@@ -432,6 +436,9 @@ class Supervisor:
                             rss_mb=self.rss_mb, stepping=self.stepping,
                             # config.yaml is the run's start; what changed while it ran is here (and in the bag)
                             changed_while_running=bool(changes),
-                            parameter_changes=changes)
-        write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
+                            parameter_changes=changes, node_sources=self.provenance,
+                            swapped=[n["name"] for n in self.provenance if not n["stock"]])
+        write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False,
+                      swapped={n["name"]: Path(n.get("module") or n.get("executable")).name
+                               for n in self.provenance if not n["stock"]})
         return summary
