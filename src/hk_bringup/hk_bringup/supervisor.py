@@ -15,6 +15,7 @@ from __future__ import annotations
 import fnmatch
 import json
 import os
+import secrets
 import signal
 import sys
 import time
@@ -101,6 +102,9 @@ class Supervisor:
         self.publishers_of: dict[str, list[str]] = {}   # topic -> the nodes that published it then
         self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
         self.parameter_changes: list[dict] = []   # composed: read from the bag at the end
+        self.run_id, self.isolated = "", False
+        self.foreign_publishers: dict[str, list[str]] = {}   # topic -> publishers outside the graph seen on it
+        self.rcl_node = None
         self.recorder = None                   # here, with one process per node
 
     # -- the run -----------------------------------------------------------------------------------------------
@@ -116,9 +120,16 @@ class Supervisor:
     def run(self) -> dict:
         lock = DomainLock(self.domain_id, self.run_dir)
         os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
-        configure_discovery()
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "logs").mkdir(exist_ok=True)
+        # The run's own DDS partition: only the graph's traffic reaches its nodes, recorder and supervisor.
+        self.run_id = f"hkrun-{lock.domain_id}-{secrets.token_hex(6)}"
+        isolated = configure_discovery(partition=self.run_id, profile_dir=self.run_dir, topics=[
+            *(f"{self.namespace}/{t}" for t in self.topics), CLOCK, PARAMETER_EVENTS, "/diagnostics"])
+        self.isolated = isolated is not None
+        if not self.isolated:
+            self.progress("warning: your own Fast DDS profile file is in force, so the run is not kept apart from "
+                          "publishers outside the graph")
         params = self.write_params()
         import rclpy
         from rclpy.signals import SignalHandlerOptions
@@ -135,7 +146,8 @@ class Supervisor:
         try:
             self.start_processes(params)
             self.write_graph_info(lock.domain_id)
-            node = rclpy.create_node("hk_supervisor" if self.composed else RECORDER, namespace=self.namespace)
+            node = self.rcl_node = rclpy.create_node("hk_supervisor" if self.composed else RECORDER,
+                                                     namespace=self.namespace)
             executor = make_executor()
             executor.add_node(node)
             if not self.composed:
@@ -224,6 +236,7 @@ class Supervisor:
     def write_graph_info(self, domain_id: int) -> None:
         """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
         info = {"domain_id": domain_id, "namespace": self.namespace, "supervisor_pid": os.getpid(),
+                "run_id": self.run_id, "isolated": self.isolated,
                 "nodes": [n.name for n in self.nodes] + [RECORDER] + ([VIEWER] if self.viewer else []),
                 "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids,
                 "node_sources": self.provenance}
@@ -322,6 +335,7 @@ class Supervisor:
                 next_check = now + 0.5
             if now >= next_report:
                 next_report = now + 2.0
+                self.note_foreign()
                 self.report(t0)
         self.ended = time.perf_counter()
         import psutil
@@ -399,6 +413,19 @@ class Supervisor:
                       f"({self.schedule.stage(steps)}), {sim_t / max(wall, 1e-9):5.1f}x real time"
                       + (f", goals: {', '.join(goals)}" if goals else ""))
 
+    def note_foreign(self) -> None:
+        """Remember every publisher of a graph topic that is not a node of the graph (the run's partition keeps
+        its messages out; summary.json names it)."""
+        own = {f"{self.namespace}/{n}" for n in [*(n.name for n in self.nodes), RECORDER, VIEWER, "hk_supervisor"]}
+        for t in self.topics:
+            topic = f"{self.namespace}/{t}"
+            for info in self.rcl_node.get_publishers_info_by_topic(topic):
+                who = f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                if who not in own and who not in self.foreign_publishers.get(topic, []):
+                    self.foreign_publishers.setdefault(topic, []).append(who)
+                    self.progress(f"warning: a publisher outside the graph on {topic} ({who}); its messages do "
+                                  f"not reach the run")
+
     def on_message(self, topic: str, data: list[float]) -> None:
         step = int(data[0])
         row = self.rows.setdefault(step, {})
@@ -437,6 +464,7 @@ class Supervisor:
                             # config.yaml is the run's start; what changed while it ran is here (and in the bag)
                             changed_while_running=bool(changes),
                             parameter_changes=changes, node_sources=self.provenance,
+                            isolated=self.isolated, foreign_publishers=self.foreign_publishers,
                             swapped=[n["name"] for n in self.provenance if not n["stock"]])
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False,
                       swapped={n["name"]: Path(n.get("module") or n.get("executable")).name

@@ -191,12 +191,13 @@ class HkNode(Node):
                 f"{', '.join(self.reads()) or 'nothing'}; publishes "
                 f"{', '.join(p.pub.topic_name for p in self._outputs) or 'nothing'}")
         for topic, sub in self._inputs:
-            extra = sub.get_publisher_count() - 1
+            # (Counted in the DDS graph: the run's partition keeps a foreign publisher from matching the reader.)
+            extra = self.count_publishers(sub.topic_name) - 1
             if extra > self.foreign.get(topic, 0):
                 self.foreign[topic] = extra
                 self.get_logger().warning(
-                    f"foreign publisher on {sub.topic_name}: {extra + 1} publishers, the graph has one; its messages "
-                    f"are refused only where their steps do not fit, so find and stop it")
+                    f"foreign publisher on {sub.topic_name}: {extra + 1} publishers, the graph has one; the run's DDS "
+                    f"partition keeps its messages out (unless a Fast DDS profile of your own is in force)")
         values = {"rejected_messages": self.rejected, "last_rejection": self.last_rejection,
                   "foreign_publishers": sum(self.foreign.values()),
                   "foreign_topics": ",".join(sorted(self.foreign)),
