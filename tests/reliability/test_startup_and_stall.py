@@ -144,3 +144,23 @@ def test_an_h1_answering_with_a_wrong_step_is_refused_and_the_stall_names_it(tmp
     assert "no progress for 3 s" in err and "waiting for motor_commands of step 0 (from hk_post)" in err, err
     assert "last step per topic: " in err and "motor_commands -1" in err
     assert "refused messages: hk_post 1 (last: input 0: step 1 skips ahead of step 0" in err, err
+
+
+@pytest.mark.timeout(120)
+def test_a_hung_node_stops_a_realtime_run_too(tmp_path):
+    import contextlib
+    import os
+    import signal
+    import time
+
+    from graph_helpers import running_graph
+    with running_graph(tmp_path, 30, "--realtime", "--factor", "10", "--stall-timeout", "3") as (proc, info, probe):
+        os.kill(info["pids"]["hk_h1"], signal.SIGSTOP)      # its commands stop; the simulator's clock does not
+        t0 = time.monotonic()
+        code = proc.wait(timeout=60)
+        took = time.monotonic() - t0
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(info["pids"]["hk_h1"], signal.SIGCONT)
+    err = proc.stderr.read()
+    assert code == 1 and took < 3 + 6, (code, took, err)
+    assert "no progress for 3 s" in err and "waiting for motor" in err and "last step per topic: " in err, err

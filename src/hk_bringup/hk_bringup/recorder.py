@@ -158,10 +158,13 @@ def count_clock(last_steps: dict[str, int]) -> int:
     return last_steps.get(CLOCK, -1) + 1
 
 
+PERIODIC = {"h1_state"}         # topics with a message every few steps, not every step
+
+
 def recorded_through(last_steps: dict[str, int], published: set[str]) -> int:
-    """The last step recorded on every topic of ``published`` that has a message every step (h1_state is
-    periodic). In lock-step each topic comes in step order."""
-    return min((last_steps.get(t, -1) for t in published - {"h1_state"}), default=-1)
+    """The last step recorded on every topic of ``published`` that has a message every step (not the PERIODIC
+    ones). In lock-step each topic comes in step order."""
+    return min((last_steps.get(t, -1) for t in published - PERIODIC), default=-1)
 
 
 def parse_report(report: dict[str, str]) -> tuple[dict[str, int], dict[str, int], list[float]]:

@@ -44,6 +44,7 @@ from .readiness import RECORDER, SETTLE_S, GraphView, problems
 from .recorder import (
     CLOCK,
     PARAMETER_EVENTS,
+    PERIODIC,
     TRACE_TOPICS,
     Recorder,
     count_clock,
@@ -320,9 +321,12 @@ class Supervisor:
             # Topics arrive in any order: the run is over when the last step is recorded on every topic.
             if lockstep and recorded_through(steps, self.published) >= last_step:
                 break
-            if self.newest != progress:
-                progress, progress_at = self.newest, time.monotonic()
-            elif lockstep and time.monotonic() - progress_at > self.stall_timeout:
+            # Lock-step advances every topic together; in real time the simulator steps on its own, so there the
+            # run advances only as far as every topic does (a hung H1 stops its commands, not the clock).
+            now_at = self.newest if lockstep else recorded_through(steps, self.published)
+            if now_at != progress:
+                progress, progress_at = now_at, time.monotonic()
+            elif time.monotonic() - progress_at > self.stall_after(lockstep):
                 raise GraphError(self.stall_message(steps, progress))
             if not lockstep and steps.get("pose", -1) >= last_step:
                 # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
@@ -342,13 +346,24 @@ class Supervisor:
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
 
+    def stall_after(self, lockstep: bool) -> float:
+        """Seconds without progress that make a stall: --stall-timeout, and in real time at least three control
+        steps at the simulator's pace (realtime_factor, as it may have been changed during the run)."""
+        if lockstep:
+            return self.stall_timeout
+        factor = self.realtime_factor
+        for change in (self.recorder.parameter_changes if self.recorder is not None else ()):
+            if change["parameter"] == "realtime_factor" and change["node"].endswith("/hk_sim"):
+                factor = change["value"]
+        return max(self.stall_timeout, 3 * self.cfg.sim.control_dt / factor)
+
     def stall_message(self, steps: dict[str, int], progress: int) -> str:
         """What a lock-step run that stopped advancing waits for: the topics furthest behind, the nodes that
         publish them, the last step of every topic, and the messages the nodes refused (a wrong step, say)."""
         topics = sorted(self.published)
-        behind = min((steps.get(t, -1) for t in topics), default=-1)
+        behind = recorded_through(steps, self.published)
         waiting = [f"{t} of step {behind + 1} (from {', '.join(self.publishers_of.get(t, ['?']))})"
-                   for t in topics if steps.get(t, -1) == behind]
+                   for t in sorted(self.published - PERIODIC) if steps.get(t, -1) == behind]
         refused = [f"{node} {r['rejected_messages']} (last: {r.get('last_rejection', '')})"
                    for node, r in sorted(self.reports.items()) if r.get("rejected_messages", "0") not in ("", "0")]
         return (f"no progress for {self.stall_timeout:g} s at step {progress}: waiting for {'; '.join(waiting)}; "
