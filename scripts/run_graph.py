@@ -11,16 +11,21 @@ Exit status: 0 done, 1 the graph failed (a node died, discovery timed out), 2 ba
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
 
 from hk_bringup.params import load_experiment
+from hk_bringup.processes import MAX_DOMAIN_ID
 from hk_bringup.readiness import parse_wait_for
+from hk_bringup.rundir import claim_run_dir
 from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
-from hk_common.config import ConfigError
+from hk_common.config import ConfigError, build
+from hk_common.inputs import load_yaml_file
 from hk_common.paradigms import PARADIGMS
+from hk_sim.config import SimNodeParams
 from hk_view.serving import DEFAULT_HOST, DEFAULT_PORT
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,7 +51,10 @@ def parse_args(argv=None):
     ap.add_argument("--video", type=Path, metavar="FILE", help="after the run, render it to this video file "
                     "(.mp4; headless, pybullet's software renderer; see scripts/render_video.py)")
     ap.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID of the graph (default: first free from 100)")
-    ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>)")
+    ap.add_argument("--run-dir", type=Path, help="where to write the run (default runs/<time>_<paradigm>_s<seed>); "
+                    "it must be new or empty")
+    ap.add_argument("--overwrite", action="store_true", help="replace the run already in --run-dir (its files "
+                    "are removed first)")
     ap.add_argument("--discovery-timeout", type=float, default=30.0, help="seconds to wait for all nodes")
     ap.add_argument("--stall-timeout", type=float, default=30.0, help="lock-step: stop a run that advances no "
                     "step for this many seconds (a node hangs or a message was lost)")
@@ -59,14 +67,48 @@ def parse_args(argv=None):
                     "import docs/foxglove_layout.json there once)")
     ap.add_argument("--foxglove-host", metavar="HOST", help=f"with --foxglove: the address to listen on (default "
                     f"{DEFAULT_HOST}, this machine only; 0.0.0.0 for every interface)")
+    ap.add_argument("--rerun", type=Path, metavar="RUN_DIR", help="run again what RUN_DIR ran: its config.yaml, "
+                    "graph.yaml, steps and stepping (same seed and nodes: the same trajectory); give --run-dir for "
+                    "the new run")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     return ap.parse_args(argv)
+
+
+def rerun_args(args) -> None:
+    """Set the flags that repeat the run in ``args.rerun``; ConfigError if it is not a run directory."""
+    run = args.rerun
+    for name in ("config.yaml", "graph.yaml"):
+        if not (run / name).is_file():
+            raise ConfigError(f"--rerun {run}: no {name} (not a run directory of run_graph.py)")
+    doc = load_yaml_file(run / "config.yaml")
+    try:
+        common, sim = doc["/**"]["ros__parameters"], doc["/**/hk_sim"]["ros__parameters"]
+    except (KeyError, TypeError):
+        raise ConfigError(f"--rerun {run}: config.yaml has no /** and /**/hk_sim parameters") from None
+    args.config, args.graph = run / "config.yaml", run / "graph.yaml"
+    args.steps = args.steps or sim.get("max_steps") or None
+    args.realtime = args.realtime or common.get("stepping") == "realtime"
+    if args.realtime and args.factor is None:
+        args.factor = sim.get("realtime_factor")
+
+
+def check_flags(args) -> None:
+    """ConfigError for a flag out of range: NaN or infinite timeouts would turn the hang detection off."""
+    for flag, value in (("--stall-timeout", args.stall_timeout), ("--discovery-timeout", args.discovery_timeout)):
+        if not (math.isfinite(value) and value > 0):
+            raise ConfigError(f"{flag} must be a positive number of seconds, got {value}")
+    if args.domain_id is not None and not 0 <= args.domain_id <= MAX_DOMAIN_ID:
+        raise ConfigError(f"--domain-id must be in 0..{MAX_DOMAIN_ID} (ROS 2 with Fast DDS), got {args.domain_id}")
+    if args.factor is not None:
+        build(SimNodeParams, {"realtime_factor": args.factor}, "--factor")
 
 
 def main(argv=None) -> int:
     args = parse_args(argv)
     say = (lambda line: None) if args.quiet else (lambda line: print(line, flush=True))
     try:
+        if args.rerun:
+            rerun_args(args)
         overrides = {"seed": args.seed} if args.seed is not None else {}
         cfg = load_experiment(args.config, paradigm=args.paradigm, **overrides)
         if args.steps is not None and args.steps < 1:
@@ -74,10 +116,7 @@ def main(argv=None) -> int:
         if args.factor is not None and not args.realtime:
             raise ConfigError("--factor sets the pace of --realtime stepping; lock-step runs as fast as it can: "
                               "add --realtime, or leave --factor out")
-        if args.factor is not None and args.factor <= 0:
-            raise ConfigError("--factor must be positive")
-        if args.stall_timeout <= 0:
-            raise ConfigError("--stall-timeout must be positive")
+        check_flags(args)
         try:
             wait_for = tuple(parse_wait_for(w) for w in args.wait_for)
         except ValueError as err:
@@ -86,6 +125,7 @@ def main(argv=None) -> int:
             raise ConfigError("--foxglove-host is the address of the live view: add --foxglove [PORT]")
         viewer = None if args.foxglove is None else (args.foxglove_host or DEFAULT_HOST, args.foxglove)
         run_dir = args.run_dir or ROOT / "runs" / f"{time.strftime('%Y%m%d-%H%M%S')}_{cfg.paradigm}_s{cfg.seed}"
+        claim_run_dir(run_dir, args.overwrite)
         sup = Supervisor(cfg, run_dir, args.graph, composed=args.composed,
                          stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor or 1.0,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
@@ -105,6 +145,10 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print(f"interrupted; what was recorded so far is in {run_dir}", file=sys.stderr)
         return 130
+    except OSError as err:                      # a full or failing disk: the run's files are incomplete
+        print(f"error: cannot write {err.filename or run_dir}: {err.strerror or err}; the run is not complete",
+              file=sys.stderr)
+        return 1
     goals = [f"{summary[f'goals_{w}']} in the {'normal' if w == 'normal' else 'defective'} test"
              + ("" if seen == "complete" else " (so far)")
              for w, seen in summary["test_windows"].items() if seen != "not reached"]

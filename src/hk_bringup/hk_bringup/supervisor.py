@@ -15,6 +15,7 @@ from __future__ import annotations
 import fnmatch
 import json
 import os
+import secrets
 import signal
 import sys
 import time
@@ -36,11 +37,22 @@ from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
 
 from .bag import BagError, read_bag
-from .graph import NodeSpec, load_graph, node_args
+from .graph import NodeSpec, dump_graph, load_graph, node_args, provenance
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
-from .recorder import CLOCK, TRACE_TOPICS, Recorder, count_clock, decoded, parse_report, recorded_through
+from .recorder import (
+    CLOCK,
+    PARAMETER_EVENTS,
+    PERIODIC,
+    TRACE_TOPICS,
+    Recorder,
+    count_clock,
+    decoded,
+    parameter_changes,
+    parse_report,
+    recorded_through,
+)
 from .results import summarize, trace_columns, trace_row, write_run_dir
 
 TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries of a task message
@@ -65,6 +77,8 @@ class Supervisor:
         self.paradigm = PARADIGMS[cfg.paradigm]
         # The framework's nodes (pre, H1, post) run only in the paradigms that use it.
         self.nodes = [n for n in specs if self.paradigm.framework or not n.framework]
+        self.graph_specs = specs
+        self.provenance = [provenance(n, graph_dir) for n in self.nodes]
         if composed and any(n.executable for n in self.nodes):
             raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
         self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
@@ -86,7 +100,12 @@ class Supervisor:
         self.rss_mb = {}
         self.recorded_through = None    # lock-step: the last step the bag holds on every per-step topic
         self.published: set[str] = set()       # the topics that had publishers when the run started
+        self.publishers_of: dict[str, list[str]] = {}   # topic -> the nodes that published it then
         self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
+        self.parameter_changes: list[dict] = []   # composed: read from the bag at the end
+        self.run_id, self.isolated = "", False
+        self.foreign_publishers: dict[str, list[str]] = {}   # topic -> publishers outside the graph seen on it
+        self.rcl_node = None
         self.recorder = None                   # here, with one process per node
 
     # -- the run -----------------------------------------------------------------------------------------------
@@ -102,9 +121,16 @@ class Supervisor:
     def run(self) -> dict:
         lock = DomainLock(self.domain_id, self.run_dir)
         os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
-        configure_discovery()
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "logs").mkdir(exist_ok=True)
+        # The run's own DDS partition: only the graph's traffic reaches its nodes, recorder and supervisor.
+        self.run_id = f"hkrun-{lock.domain_id}-{secrets.token_hex(6)}"
+        isolated = configure_discovery(partition=self.run_id, profile_dir=self.run_dir, topics=[
+            *(f"{self.namespace}/{t}" for t in self.topics), CLOCK, PARAMETER_EVENTS, "/diagnostics"])
+        self.isolated = isolated is not None
+        if not self.isolated:
+            self.progress("warning: your own Fast DDS profile file is in force, so the run is not kept apart from "
+                          "publishers outside the graph")
         params = self.write_params()
         import rclpy
         from rclpy.signals import SignalHandlerOptions
@@ -121,7 +147,8 @@ class Supervisor:
         try:
             self.start_processes(params)
             self.write_graph_info(lock.domain_id)
-            node = rclpy.create_node("hk_supervisor" if self.composed else RECORDER, namespace=self.namespace)
+            node = self.rcl_node = rclpy.create_node("hk_supervisor" if self.composed else RECORDER,
+                                                     namespace=self.namespace)
             executor = make_executor()
             executor.add_node(node)
             if not self.composed:
@@ -170,6 +197,7 @@ class Supervisor:
             doc["/**/hk_h1"]["ros__parameters"]["h1_state_out"] = str((self.run_dir / "h1_state.json").resolve())
         path = self.run_dir / "config.yaml"
         path.write_text(yaml.safe_dump(doc, sort_keys=False))
+        dump_graph(self.run_dir / "graph.yaml", self.namespace, self.graph_specs)     # (for --rerun)
         if self.viewer is not None:      # the viewer draws the simulator's arena; the task it has from /**
             host, port = self.viewer
             viewer = {**doc["/**/hk_sim"]["ros__parameters"], "host": host, "port": port}
@@ -209,8 +237,10 @@ class Supervisor:
     def write_graph_info(self, domain_id: int) -> None:
         """graph.json: the domain and which process runs which node (for tools, and to test a dead node)."""
         info = {"domain_id": domain_id, "namespace": self.namespace, "supervisor_pid": os.getpid(),
+                "run_id": self.run_id, "isolated": self.isolated,
                 "nodes": [n.name for n in self.nodes] + [RECORDER] + ([VIEWER] if self.viewer else []),
-                "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids}
+                "topics": [f"{self.namespace}/{t}" for t in self.topics] + ["/clock"], "pids": self.processes.pids,
+                "node_sources": self.provenance}
         (self.run_dir / "graph.json").write_text(json.dumps(info, indent=1))
 
     def graph_view(self, node, client) -> GraphView:
@@ -262,6 +292,7 @@ class Supervisor:
                 raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
                                  f"for: {'; '.join(missing) or 'the graph to settle'}")
         self.published = {t for t, names in view.publishers.items() if names}
+        self.publishers_of = {t: list(names) for t, names in view.publishers.items() if names}
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -290,11 +321,13 @@ class Supervisor:
             # Topics arrive in any order: the run is over when the last step is recorded on every topic.
             if lockstep and recorded_through(steps, self.published) >= last_step:
                 break
-            if self.newest != progress:
-                progress, progress_at = self.newest, time.monotonic()
-            elif lockstep and time.monotonic() - progress_at > self.stall_timeout:
-                raise GraphError(f"no progress for {self.stall_timeout:g} s at step {progress}: a node hangs or a "
-                                 f"message of that step never arrived; see the nodes' logs and /diagnostics")
+            # Lock-step advances every topic together; in real time the simulator steps on its own, so there the
+            # run advances only as far as every topic does (a hung H1 stops its commands, not the clock).
+            now_at = self.newest if lockstep else recorded_through(steps, self.published)
+            if now_at != progress:
+                progress, progress_at = now_at, time.monotonic()
+            elif time.monotonic() - progress_at > self.stall_after(lockstep):
+                raise GraphError(self.stall_message(steps, progress))
             if not lockstep and steps.get("pose", -1) >= last_step:
                 # Real time pairs nothing by step: once the simulator has stopped, give the rest a second.
                 last_pose_at = last_pose_at or time.monotonic()
@@ -306,11 +339,37 @@ class Supervisor:
                 next_check = now + 0.5
             if now >= next_report:
                 next_report = now + 2.0
+                self.note_foreign()
                 self.report(t0)
         self.ended = time.perf_counter()
         import psutil
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
+
+    def stall_after(self, lockstep: bool) -> float:
+        """Seconds without progress that make a stall: --stall-timeout, and in real time at least three control
+        steps at the simulator's pace (realtime_factor, as it may have been changed during the run)."""
+        if lockstep:
+            return self.stall_timeout
+        factor = self.realtime_factor
+        for change in (self.recorder.parameter_changes if self.recorder is not None else ()):
+            if change["parameter"] == "realtime_factor" and change["node"].endswith("/hk_sim"):
+                factor = change["value"]
+        return max(self.stall_timeout, 3 * self.cfg.sim.control_dt / factor)
+
+    def stall_message(self, steps: dict[str, int], progress: int) -> str:
+        """What a lock-step run that stopped advancing waits for: the topics furthest behind, the nodes that
+        publish them, the last step of every topic, and the messages the nodes refused (a wrong step, say)."""
+        topics = sorted(self.published)
+        behind = recorded_through(steps, self.published)
+        waiting = [f"{t} of step {behind + 1} (from {', '.join(self.publishers_of.get(t, ['?']))})"
+                   for t in sorted(self.published - PERIODIC) if steps.get(t, -1) == behind]
+        refused = [f"{node} {r['rejected_messages']} (last: {r.get('last_rejection', '')})"
+                   for node, r in sorted(self.reports.items()) if r.get("rejected_messages", "0") not in ("", "0")]
+        return (f"no progress for {self.stall_timeout:g} s at step {progress}: waiting for {'; '.join(waiting)}; "
+                f"last step per topic: {', '.join(f'{t} {steps.get(t, -1)}' for t in topics)}"
+                + (f"; refused messages: {'; '.join(refused)}" if refused else "")
+                + "; see the nodes' logs (logs/) and /diagnostics")
 
     def finish_recording(self, executor) -> None:
         """With the nodes stopped, take what is still queued for the recorder; in lock-step the trace then ends at
@@ -340,6 +399,9 @@ class Supervisor:
         for full, _, raw in messages:
             if full == CLOCK:
                 last_steps[CLOCK] = count_clock(last_steps)
+            elif full == PARAMETER_EVENTS:        # from the step after the newest pose recorded before it
+                self.parameter_changes += [{**c, "step": last_steps.get("pose", -1) + 1}
+                                           for c in parameter_changes(raw, self.namespace)]
             topic = full[len(prefix):] if full.startswith(prefix) else None
             message = decoded(topic, self.topics[topic], raw) if topic in self.topics else None
             if message is None:
@@ -365,6 +427,19 @@ class Supervisor:
         self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated "
                       f"({self.schedule.stage(steps)}), {sim_t / max(wall, 1e-9):5.1f}x real time"
                       + (f", goals: {', '.join(goals)}" if goals else ""))
+
+    def note_foreign(self) -> None:
+        """Remember every publisher of a graph topic that is not a node of the graph (the run's partition keeps
+        its messages out; summary.json names it)."""
+        own = {f"{self.namespace}/{n}" for n in [*(n.name for n in self.nodes), RECORDER, VIEWER, "hk_supervisor"]}
+        for t in self.topics:
+            topic = f"{self.namespace}/{t}"
+            for info in self.rcl_node.get_publishers_info_by_topic(topic):
+                who = f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                if who not in own and who not in self.foreign_publishers.get(topic, []):
+                    self.foreign_publishers.setdefault(topic, []).append(who)
+                    self.progress(f"warning: a publisher outside the graph on {topic} ({who}); its messages do "
+                                  f"not reach the run")
 
     def on_message(self, topic: str, data: list[float]) -> None:
         step = int(data[0])
@@ -397,8 +472,16 @@ class Supervisor:
     def write_outputs(self, wall: float, complete: bool) -> dict:
         trace = self.trace()
         stepping_s = (self.ended or time.perf_counter()) - self.started if self.started else 0.0
+        changes = self.recorder.parameter_changes if self.recorder is not None else self.parameter_changes
         summary = summarize(self.cfg, trace, wall, complete, "composed" if self.composed else "processes",
                             stepping_s=stepping_s, steps_per_s=len(trace) / stepping_s if stepping_s > 0 else 0.0,
-                            rss_mb=self.rss_mb, stepping=self.stepping)
-        write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False)
+                            rss_mb=self.rss_mb, stepping=self.stepping,
+                            # config.yaml is the run's start; what changed while it ran is here (and in the bag)
+                            changed_while_running=bool(changes),
+                            parameter_changes=changes, node_sources=self.provenance,
+                            isolated=self.isolated, foreign_publishers=self.foreign_publishers,
+                            swapped=[n["name"] for n in self.provenance if not n["stock"]])
+        write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False,
+                      swapped={n["name"]: Path(n.get("module") or n.get("executable")).name
+                               for n in self.provenance if not n["stock"]})
         return summary

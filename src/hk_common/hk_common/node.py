@@ -108,6 +108,7 @@ class HkNode(Node):
                        if getattr(self, section) is not None for s in specs(type(getattr(self, section)))}
         self.rejected = 0
         self.last_rejection = ""
+        self.last_step = -1                    # the newest step of any input (a parameter change is logged with it)
         self._last_warning = 0.0
         self._inputs: list[tuple[str, object]] = []
         self.foreign = {}                      # input topic -> most publishers seen on it beyond the one expected
@@ -152,7 +153,15 @@ class HkNode(Node):
                 self.on_params(new["params"], grouped["params"])
         except (ConfigError, ValueError) as err:
             return SetParametersResult(successful=False, reason=str(err))
+        except Exception as err:        # a value the checks let through but the node cannot use: refused, it runs on
+            self.get_logger().error(f"refused a parameter change it could not apply: {type(err).__name__}: {err}")
+            return SetParametersResult(successful=False, reason=f"could not apply it: {type(err).__name__}: {err}")
         for section, value in new.items():
+            for name, changed in grouped[section].items():
+                # Provenance: a run changed while it runs says so in its log (and the recorder keeps the
+                # /parameter_events that rclpy publishes for it).
+                self.get_logger().info(f"parameter {name} changed at step {self.last_step + 1}: "
+                                       f"{getattr(getattr(self, section), name)!r} -> {changed!r}")
             setattr(self, section, value)
         return SetParametersResult(successful=True)
 
@@ -182,12 +191,13 @@ class HkNode(Node):
                 f"{', '.join(self.reads()) or 'nothing'}; publishes "
                 f"{', '.join(p.pub.topic_name for p in self._outputs) or 'nothing'}")
         for topic, sub in self._inputs:
-            extra = sub.get_publisher_count() - 1
+            # (Counted in the DDS graph: the run's partition keeps a foreign publisher from matching the reader.)
+            extra = self.count_publishers(sub.topic_name) - 1
             if extra > self.foreign.get(topic, 0):
                 self.foreign[topic] = extra
                 self.get_logger().warning(
-                    f"foreign publisher on {sub.topic_name}: {extra + 1} publishers, the graph has one; its messages "
-                    f"are refused only where their steps do not fit, so find and stop it")
+                    f"foreign publisher on {sub.topic_name}: {extra + 1} publishers, the graph has one; the run's DDS "
+                    f"partition keeps its messages out (unless a Fast DDS profile of your own is in force)")
         values = {"rejected_messages": self.rejected, "last_rejection": self.last_rejection,
                   "foreign_publishers": sum(self.foreign.values()),
                   "foreign_topics": ",".join(sorted(self.foreign)),
@@ -238,6 +248,8 @@ class HkNode(Node):
             except (BadMessage, cdr.CdrError) as err:
                 self.reject(str(err))
                 return
+            if step > self.last_step:
+                self.last_step = step
             callback(step, values)
         sub = intra.raw_subscription(self, Float64MultiArray, topic, on_raw, LOCKSTEP_QOS)
         self._inputs.append((topic, sub))
