@@ -88,6 +88,9 @@ def test_a_stray_publisher_on_every_topic_changes_nothing_the_run_records(tmp_pa
     assert np.array_equal(trace, batch_trace(steps, seed))               # every row the graph's own
     assert {"/hk/pose", "/hk/b", "/hk/motor_commands"} <= set(summary["foreign_publishers"])
     assert all(who == ["/hk/stray_publisher"] for who in summary["foreign_publishers"].values())
+    # Counted from outside the run's partition once the publisher was seen: most of what it sent.
+    counted = summary["foreign_messages"]
+    assert counted["/hk/pose"] > 100 and counted["/hk/motor_commands"] > 100 and sum(counted.values()) <= sent
     steps_in_bag = [int(np.frombuffer(raw[-8 * 10:], "<f8")[0]) for t, _, raw in read_bag(tmp_path / "run" / "bag")
                     if t == "/hk/pose"]
     assert steps_in_bag == list(range(steps))                          # nothing foreign written

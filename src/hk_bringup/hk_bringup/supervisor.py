@@ -17,8 +17,10 @@ import json
 import os
 import secrets
 import signal
+import subprocess
 import sys
 import time
+from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 
@@ -26,7 +28,7 @@ import numpy as np
 import yaml
 
 from hk_common.config import ConfigError
-from hk_common.discovery import configure_discovery
+from hk_common.discovery import PROFILE, PROFILE_VARIABLES, configure_discovery
 from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
@@ -37,6 +39,7 @@ from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
 
 from .bag import BagError, read_bag
+from .foreign_counter import digest, foreign_messages
 from .graph import NodeSpec, dump_graph, load_graph, node_args, provenance
 from .params import ExperimentConfig
 from .processes import DomainLock, GraphError, NodeProcesses
@@ -106,6 +109,8 @@ class Supervisor:
         self.run_id, self.isolated = "", False
         self.foreign_publishers: dict[str, list[str]] = {}   # topic -> publishers outside the graph seen on it
         self.rcl_node = None
+        self.counter: subprocess.Popen | None = None       # hk_bringup.foreign_counter, once a foreign one shows
+        self.foreign_messages: dict[str, int] | None = None
         self.recorder = None                   # here, with one process per node
 
     # -- the run -----------------------------------------------------------------------------------------------
@@ -176,6 +181,7 @@ class Supervisor:
                 self.recorder.close()
             elif self.started is not None:
                 self.read_recording()
+            self.count_foreign_messages()
             if viewer is not None:
                 viewer.close()
                 viewer.destroy_node()
@@ -440,6 +446,38 @@ class Supervisor:
                     self.foreign_publishers.setdefault(topic, []).append(who)
                     self.progress(f"warning: a publisher outside the graph on {topic} ({who}); its messages do "
                                   f"not reach the run")
+        if self.foreign_publishers and self.counter is None:
+            self.start_counter()
+
+    def start_counter(self) -> None:
+        """Count what the foreign publishers send, from outside the run's partition (hk_bringup.foreign_counter),
+        on every topic of the graph from now on."""
+        env = os.environ.copy()
+        for variable in PROFILE_VARIABLES:
+            env[variable] = str(PROFILE)
+        topics = [f"{self.namespace}/{t}" for t in self.topics] + [CLOCK]
+        self.counter = subprocess.Popen([sys.executable, "-m", "hk_bringup.foreign_counter",
+                                         str(self.run_dir / "logs" / "foreign_seen.json"), *topics], env=env,
+                                        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                        stderr=open(self.run_dir / "logs" / "foreign_counter.log", "w"))
+
+    def count_foreign_messages(self) -> None:
+        """With the bag closed: the messages the counter saw that the recording does not hold, per topic."""
+        if self.counter is None:
+            return
+        self.counter.send_signal(signal.SIGINT)
+        try:
+            self.counter.wait(timeout=10)
+            seen = json.loads((self.run_dir / "logs" / "foreign_seen.json").read_text())
+            recorded: dict[str, Counter] = {}
+            for topic, _, raw in read_bag(self.run_dir / "bag", recover=True):
+                if topic in seen:
+                    recorded.setdefault(topic, Counter())[digest(raw)] += 1
+        except (subprocess.TimeoutExpired, OSError, ValueError, BagError) as err:
+            self.counter.kill()
+            self.progress(f"warning: the foreign messages could not be counted: {err}")
+            return
+        self.foreign_messages = foreign_messages(seen, recorded)
 
     def on_message(self, topic: str, data: list[float]) -> None:
         step = int(data[0])
@@ -480,6 +518,7 @@ class Supervisor:
                             changed_while_running=bool(changes),
                             parameter_changes=changes, node_sources=self.provenance,
                             isolated=self.isolated, foreign_publishers=self.foreign_publishers,
+                            foreign_messages=self.foreign_messages or {},
                             swapped=[n["name"] for n in self.provenance if not n["stock"]])
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False,
                       swapped={n["name"]: Path(n.get("module") or n.get("executable")).name

@@ -62,3 +62,12 @@ def test_a_link_in_place_of_the_lock_directory_is_refused(tmp_path, lock_dir):
     with pytest.raises(GraphError, match="must be a directory of this user's"):
         DomainLock(None)
     assert running_graphs() == [] and not list((tmp_path / "elsewhere").iterdir())
+
+
+def test_foreign_messages_are_those_seen_that_the_recording_does_not_hold():
+    from collections import Counter
+
+    from hk_bringup.foreign_counter import foreign_messages
+    seen = {"/hk/pose": {"a": 3, "b": 1, "f": 5}, "/clock": {"c": 2}}
+    recorded = {"/hk/pose": Counter({"a": 2, "b": 1, "z": 9}), "/clock": Counter({"c": 2})}
+    assert foreign_messages(seen, recorded) == {"/hk/pose": 6}         # one more "a" than recorded, five "f"
