@@ -22,7 +22,13 @@ def test_a_parameter_changed_during_a_run_is_logged_recorded_and_listed(tmp_path
                             SetParameters.Request(parameters=[Parameter(name="eps", value=value)]))
         assert result.results[0].successful, result.results[0].reason
         at = probe.last_step
+        # Inside rclpy's double range but not a pace the simulator can keep (a timer of 1e299 s): refused.
+        tiny = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=1e-300)
+        refused = probe.call(SetParameters, "/hk/hk_sim/set_parameters",
+                             SetParameters.Request(parameters=[Parameter(name="realtime_factor", value=tiny)]))
+        assert not refused.results[0].successful and "realtime_factor" in refused.results[0].reason
         probe.spin(1.0)
+        assert probe.last_step > at and proc.poll() is None          # the run goes on
         interrupt(proc)
     log = (tmp_path / "logs" / ("container.log" if composed else "hk_h1.log"))
     logs = log.read_text() if log.exists() else "".join(p.read_text() for p in (tmp_path / "logs").glob("*.log"))
