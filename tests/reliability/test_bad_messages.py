@@ -5,14 +5,12 @@ import time
 import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
-from std_msgs.msg import Float64MultiArray
 
 from graph_helpers import ROOT, TOPICS, running_graph, wait_for_step
 from hk_bringup.bag import read_arrays, read_bag
 from hk_bringup.batch import Run
 from hk_bringup.params import load_experiment
 from hk_bringup.results import motor_columns, read_trace
-from hk_common.node import LOCKSTEP_QOS
 
 pytestmark = pytest.mark.timeout(240)
 INPUTS = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b")
@@ -25,16 +23,46 @@ def malformed(topic: str) -> list[list[float]]:
             [2.5] + [0.5] * (n - 1), [0.0] + [0.5] * (n - 1)]   # the last one: a step long past
 
 
+# A buggy node inside the graph (it runs with the run's Fast DDS profile, as the graph's processes do: a publisher
+# outside the run's partition never reaches a node at all, tests/reliability/test_foreign_traffic.py): once each of
+# its publishers has matched its node and the recorder, and the file GO exists, it sends every malformed message.
+INJECTOR = r"""
+import json, os, sys, time
+import rclpy
+from std_msgs.msg import Float64MultiArray
+from hk_common.node import LOCKSTEP_QOS
+domain, go, batches = int(sys.argv[1]), sys.argv[2], json.loads(sys.argv[3])
+rclpy.init(domain_id=domain)
+node = rclpy.create_node("buggy_node", namespace="/hk")
+pubs = {t: node.create_publisher(Float64MultiArray, "/hk/" + t, LOCKSTEP_QOS) for t in batches}
+deadline = time.monotonic() + 30
+while (min(p.get_subscription_count() for p in pubs.values()) < 2 or not os.path.exists(go)) \
+        and time.monotonic() < deadline:
+    rclpy.spin_once(node, timeout_sec=0.05)
+sent = 0
+for _ in range(5):
+    for topic, pub in pubs.items():
+        for data in batches[topic]:
+            pub.publish(Float64MultiArray(data=data))
+            sent += 1
+    time.sleep(0.2)
+time.sleep(1.0)
+print(sent)
+"""
+
+
 def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
+    import json
+    import subprocess
+    import sys
     with running_graph(tmp_path, 50) as (proc, info, probe):
-        pubs = {t: probe.node.create_publisher(Float64MultiArray, f"/hk/{t}", LOCKSTEP_QOS) for t in INPUTS}
-        # Wait until each publisher reaches its node and the recorder: on a cold machine discovery takes seconds.
-        deadline = time.monotonic() + 20.0
-        while min(pub.get_subscription_count() for pub in pubs.values()) < 2 and time.monotonic() < deadline:
-            probe.spin(0.1)
-        assert min(pub.get_subscription_count() for pub in pubs.values()) >= 2, "publishers never matched"
-        # ... and each node's readers have matched them too (DDS matches each side on its own): a node counts a
-        # foreign publisher on an input only once its reader has matched it, and drops data from unmatched writers.
+        [profile] = tmp_path.glob("hk_run_*.xml")
+        go = tmp_path / "go"
+        injector = subprocess.Popen([sys.executable, "-c", INJECTOR, str(info["domain_id"]), str(go),
+                                     json.dumps({t: malformed(t) for t in INPUTS})], stdout=subprocess.PIPE,
+                                    text=True, env={**os.environ, "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile),
+                                                    "FASTDDS_DEFAULT_PROFILES_FILE": str(profile)})
+        # Each node names the topics where a second publisher (ours) appeared: then its readers know of it.
         inputs = {"hk_sim": {"motor_commands"}, "hk_pre": {"wheel_velocities", "b"}, "hk_h1": {"sensors_c"},
                   "hk_post": {"motors_c", "b"}, "hk_h2": {"pose", "wheel_velocities", "task"}}
         reports = {}
@@ -47,14 +75,12 @@ def test_malformed_messages_are_refused_and_the_graph_runs_on(tmp_path):
         deadline = time.monotonic() + 20.0
         while not all_matched() and time.monotonic() < deadline:
             probe.spin(0.1)
-        assert all_matched(), f"the nodes' readers never matched the foreign publishers: {reports}"
-        sent = 0
-        for _ in range(5):
-            for topic, pub in pubs.items():
-                for data in malformed(topic):
-                    pub.publish(Float64MultiArray(data=data))
-                    sent += 1
-            probe.spin(0.2)
+        assert all_matched(), f"the nodes never saw the foreign publishers: {reports}"
+        probe.spin(1.0)                                   # (their readers matched the writers meanwhile)
+        go.touch()
+        while injector.poll() is None:
+            probe.spin(0.1)
+        sent = int(injector.stdout.read().split()[-1])
         step = probe.last_step
         wait_for_step(tmp_path, proc, probe, step + 200)  # still stepping afterwards
         assert proc.poll() is None, "the supervisor stopped"
