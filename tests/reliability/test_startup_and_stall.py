@@ -133,7 +133,8 @@ def test_an_h1_answering_with_a_wrong_step_is_refused_and_the_stall_names_it(tmp
     doc = yaml.safe_load((ROOT / "config" / "graph.yaml").read_text())
     doc["nodes"] = [n if n["name"] != "hk_h1" else {"name": "hk_h1", "module": "wrong_step_h1.py", "framework": True}
                     for n in doc["nodes"]]
-    shutil.copy(ROOT / "tests" / "foreign" / "wrong_step_h1.py", tmp_path)
+    for name in ("wrong_step_h1.py", "tanh_h1.py"):        # (the one builds on the other)
+        shutil.copy(ROOT / "tests" / "foreign" / name, tmp_path)
     (tmp_path / "graph.yaml").write_text(yaml.safe_dump(doc))
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--graph",
                            str(tmp_path / "graph.yaml"), "--steps", "50", "--stall-timeout", "3", "--quiet",

@@ -121,23 +121,24 @@ def read_regular(path: str | Path, what: str, max_bytes: int = MAX_BYTES) -> byt
     return data
 
 
-def load_yaml_file(path: str | Path, what: str = "parameters file"):
-    """The YAML document of the file at ``path``, read and parsed within the budget; ConfigError otherwise."""
-    data = read_regular(path, what)
+def read_text(path: str | Path, what: str, max_bytes: int = MAX_BYTES) -> str:
+    """The UTF-8 text of the regular file at ``path`` (read_regular); ConfigError otherwise."""
     try:
-        text = data.decode("utf-8")
+        return read_regular(path, what, max_bytes).decode("utf-8")
     except UnicodeDecodeError as err:
         raise ConfigError(f"{what} {path}: not UTF-8 (byte {err.start})") from None
-    return parse_yaml(text, f"{what} {path}")
+
+
+def load_yaml_file(path: str | Path, what: str = "parameters file"):
+    """The YAML document of the file at ``path``, read and parsed within the budget; ConfigError otherwise."""
+    return parse_yaml(read_text(path, what), f"{what} {path}")
 
 
 def load_json_file(path: str | Path, what: str, max_bytes: int = MAX_BYTES):
     """The JSON document of the regular file at ``path``, at most ``max_bytes``, UTF-8; ConfigError otherwise."""
-    data = read_regular(path, what, max_bytes)
+    text = read_text(path, what, max_bytes)
     try:
-        return json.loads(data.decode("utf-8"))
-    except UnicodeDecodeError as err:
-        raise ConfigError(f"{what} {path}: not UTF-8 (byte {err.start})") from None
+        return json.loads(text)
     except json.JSONDecodeError as err:
         raise ConfigError(f"{what} {path}: malformed JSON: {err}") from None
     except RecursionError:
