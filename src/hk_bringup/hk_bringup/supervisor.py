@@ -297,8 +297,8 @@ class Supervisor:
             if now > deadline:
                 raise GraphError(f"the graph did not come up within {self.discovery_timeout:.0f} s; still waiting "
                                  f"for: {'; '.join(missing) or 'the graph to settle'}")
-        self.published = {t for t, names in view.publishers.items() if names}
         self.publishers_of = {t: list(names) for t, names in view.publishers.items() if names}
+        self.published = set(self.publishers_of)
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
@@ -456,10 +456,10 @@ class Supervisor:
         for variable in PROFILE_VARIABLES:
             env[variable] = str(PROFILE)
         topics = [f"{self.namespace}/{t}" for t in self.topics] + [CLOCK]
-        self.counter = subprocess.Popen([sys.executable, "-m", "hk_bringup.foreign_counter",
-                                         str(self.run_dir / "logs" / "foreign_seen.json"), *topics], env=env,
-                                        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                                        stderr=open(self.run_dir / "logs" / "foreign_counter.log", "w"))
+        with open(self.run_dir / "logs" / "foreign_counter.log", "w") as log:
+            self.counter = subprocess.Popen([sys.executable, "-m", "hk_bringup.foreign_counter",
+                                             str(self.run_dir / "logs" / "foreign_seen.json"), *topics], env=env,
+                                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log)
 
     def count_foreign_messages(self) -> None:
         """With the bag closed: the messages the counter saw that the recording does not hold, per topic."""
