@@ -131,7 +131,7 @@ class NodeProcesses:
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(self.python_path), env.get("PYTHONPATH")]))
         try:
             self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                                start_new_session=True, env=env, preexec_fn=_die_with_parent)
+                                                start_new_session=True, env=env, preexec_fn=die_with_parent)
         except OSError as err:          # an executable that is missing or not executable
             raise GraphError(f"cannot start node '{name}' ({' '.join(cmd[:1])}): {err.strerror}") from None
         finally:
@@ -197,7 +197,7 @@ def exit_cause(code: int, log_tail: str) -> str:
     return f"died (exit code {code})"
 
 
-def _die_with_parent() -> None:
+def die_with_parent() -> None:
     """In the child before exec: SIGTERM it when the supervisor dies, even by SIGKILL (Linux), so no orphaned
     node lingers in a domain that the next run may reuse."""
     import ctypes

@@ -42,7 +42,7 @@ from .bag import BagError, read_bag
 from .foreign_counter import digest, foreign_messages
 from .graph import NodeSpec, dump_graph, load_graph, node_args, provenance
 from .params import ExperimentConfig
-from .processes import DomainLock, GraphError, NodeProcesses
+from .processes import DomainLock, GraphError, NodeProcesses, die_with_parent
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
 from .recorder import (
     CLOCK,
@@ -459,7 +459,8 @@ class Supervisor:
         with open(self.run_dir / "logs" / "foreign_counter.log", "w") as log:
             self.counter = subprocess.Popen([sys.executable, "-m", "hk_bringup.foreign_counter",
                                              str(self.run_dir / "logs" / "foreign_seen.json"), *topics], env=env,
-                                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log)
+                                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log,
+                                            preexec_fn=die_with_parent)
 
     def count_foreign_messages(self) -> None:
         """With the bag closed: the messages the counter saw that the recording does not hold, per topic."""
