@@ -95,8 +95,8 @@ def parse_yaml(text: str, where: str):
         return yaml.load(text, Loader=_BoundedLoader)
     except _Refused as err:
         raise ConfigError(f"{where}: refused: {err}") from None
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{where}: malformed YAML: {err}") from None
+    except yaml.YAMLError as err:               # (PyYAML's message spans lines: one line, as every error here)
+        raise ConfigError(f"{where}: malformed YAML: {' '.join(str(err).split())}") from None
     except RecursionError:
         raise ConfigError(f"{where}: refused: nested too deeply") from None
 
