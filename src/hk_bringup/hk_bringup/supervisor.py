@@ -255,9 +255,13 @@ class Supervisor:
         view = GraphView(nodes={n for n, space in node.get_node_names_and_namespaces() if space == ns},
                          reports=self.reports, start_ready=client.service_is_ready())
         matched = parse_report(self.reports.get(RECORDER, {}))[1]
+        own = {n.name for n in self.nodes}
         for t in [*self.topics, CLOCK]:
             full = CLOCK if t == CLOCK else f"{ns}/{t}"
-            view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)]
+            # Only the graph's own publishers: a foreign one (note_foreign) never matches the recorder, whose
+            # reader sits in the run's partition, and must not hold the start.
+            view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)
+                                  if i.node_name in own and i.node_namespace == ns]
             view.subscribers[t] = [i.node_name for i in node.get_subscriptions_info_by_topic(full)]
             view.recorder_matched[t] = (self.recorder.matched_publishers(t) if self.recorder
                                         else matched.get(t, 0))
