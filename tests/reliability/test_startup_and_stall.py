@@ -163,5 +163,7 @@ def test_a_hung_node_stops_a_realtime_run_too(tmp_path):
         with contextlib.suppress(ProcessLookupError):
             os.kill(info["pids"]["hk_h1"], signal.SIGCONT)
     err = proc.stderr.read()
-    assert code == 1 and took < 3 + 6, (code, took, err)
+    # The stall after 3 s, then the stopped H1, which cannot answer SIGINT, killed after the grace; then the outputs.
+    from hk_bringup.processes import STOP_GRACE_S
+    assert code == 1 and took < 3 + STOP_GRACE_S + 6, (code, took, err)
     assert "no progress for 3 s" in err and "waiting for motor" in err and "last step per topic: " in err, err
