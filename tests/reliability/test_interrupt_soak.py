@@ -25,6 +25,12 @@ def test_an_interrupted_run_leaves_nothing_behind_and_repeats_exactly(tmp_path, 
 
 @pytest.mark.parametrize("soak", [soak_batch, soak_graph], ids=["batch", "graph"])
 def test_three_runs_in_one_process_give_identical_results_without_growing(soak):
+    import os
+
+    from hk_common.discovery import PROFILE_VARIABLES
+    before = {v: os.environ.get(v) for v in PROFILE_VARIABLES}
     result = soak(load_experiment(ROOT / "config" / "paper.yaml").with_changes(**SHORT))
     assert result["identical"], result
     assert result["growth"] <= 0.10, result["rss_mb"]
+    # A run's DDS partition is its own: what the process starts afterwards (an observer) is not put inside it.
+    assert {v: os.environ.get(v) for v in PROFILE_VARIABLES} == before

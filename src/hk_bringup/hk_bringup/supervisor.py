@@ -63,6 +63,17 @@ TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries 
 __all__ = ["GraphError", "Supervisor"]
 
 
+_PARTITION: list[str] = []
+
+
+def run_partition() -> str:
+    """The DDS partition of the runs this process supervises: one for all of them, since Fast DDS reads its
+    profile once per process (a second run in the same process keeps the first one's readers' partition)."""
+    if not _PARTITION:
+        _PARTITION.append(f"hkrun-{os.getpid()}-{secrets.token_hex(6)}")
+    return _PARTITION[0]
+
+
 class Supervisor:
     def __init__(self, cfg: ExperimentConfig, run_dir: Path, graph: Path, composed: bool = False,
                  stepping: str = "lockstep", realtime_factor: float = 1.0, domain_id: int | None = None,
@@ -128,8 +139,10 @@ class Supervisor:
         os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "logs").mkdir(exist_ok=True)
-        # The run's own DDS partition: only the graph's traffic reaches its nodes, recorder and supervisor.
-        self.run_id = f"hkrun-{lock.domain_id}-{secrets.token_hex(6)}"
+        # The run's own DDS partition: only the graph's traffic reaches its nodes, recorder and supervisor. (The
+        # variables are restored at the end, for what this process starts later.)
+        profile_before = {v: os.environ.get(v) for v in PROFILE_VARIABLES}
+        self.run_id = run_partition()
         isolated = configure_discovery(partition=self.run_id, profile_dir=self.run_dir, topics=[
             *(f"{self.namespace}/{t}" for t in self.topics), CLOCK, PARAMETER_EVENTS, "/diagnostics"])
         self.isolated = isolated is not None
@@ -188,6 +201,11 @@ class Supervisor:
             if node is not None:
                 node.destroy_node()
             rclpy.try_shutdown()
+            for variable, value in profile_before.items():
+                if value is None:
+                    os.environ.pop(variable, None)
+                else:
+                    os.environ[variable] = value
             lock.release()
             summary = self.write_outputs(time.perf_counter() - t0, complete)
         return summary
