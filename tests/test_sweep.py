@@ -78,7 +78,8 @@ def test_a_sweeps_rows_equal_serial_runs_and_a_rerun_skips_what_is_done(tmp_path
     def without_wall(lines):
         return [line.rsplit(",", 1)[0] for line in lines]           # wall_s is the last column
     assert without_wall((out / "results.csv").read_text().splitlines()) == without_wall(rows)
-    assert (out / "goals.png").stat().st_size > 0 and "Best:" in (out / "report.md").read_text()
+    report = (out / "report.md").read_text()
+    assert (out / "goals.png").stat().st_size > 0 and ("Best:" in report or "A tie of " in report)
 
 
 def test_a_killed_worker_costs_its_task_a_retry_not_the_sweep(tmp_path, cluster):

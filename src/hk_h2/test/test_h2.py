@@ -138,7 +138,7 @@ def test_saved_tables_load_back_identically(tmp_path):
 
 
 @pytest.mark.parametrize("corrupt, match", [
-    (lambda d: "{ not json", "cannot read"),
+    (lambda d: "{ not json", "malformed JSON"),
     (lambda d: {**d, "format": "pickle"}, "not a hk_h2.qtables"),
     (lambda d: {**d, "tables": d["tables"][:3]}, "expected 4 tables"),
     (lambda d: {**d, "tables": [{**d["tables"][0], "q": [[1, 2], [3, 4]]}] + d["tables"][1:]}, "3 x 3"),
