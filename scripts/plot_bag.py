@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Plots of a run from its bag alone: the trace in the arena (figure 2 style) and, over time, the wheel rates x^R,
 the factors b and the active goal; with ``--scene-at T`` also scene.png, the view of the Foxglove layout
-(docs/foxglove_layout.json) at simulated time T drawn with matplotlib from the bag's scene messages: the arena
-from above, beside x^R, b and the goals over the minute before.
+(docs/foxglove_layout.json) at simulated time T drawn with matplotlib from the run's scene messages (scene.mcap,
+beside the bag): the arena from above, beside x^R, b and the goals over the minute before.
 
     python scripts/plot_bag.py RUN_DIR/bag [--config RUN_DIR/config.yaml] [--out DIR] [--scene-at T]
 
@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hk_bringup.bag import BAG_FILE, BagError, read_arrays
+from hk_bringup.bag import BagError, read_arrays
 from hk_bringup.params import load_experiment
+from hk_bringup.recorder import SCENE_FILE
 from hk_common.config import ConfigError
 from hk_common.schedule import Schedule
 from hk_common.topics import topic_table
@@ -99,9 +100,13 @@ def main(argv=None) -> int:
 def scene_picture(bag: Path, path: Path, at: float, dt: float, layouts, arrays) -> int:
     """scene.png: the scene at simulated time ``at`` beside the plots of the minute before it."""
     poses = {int(d[0]): t for t, d in arrays["pose"] if d[0] * dt <= at + 1e-9}     # step -> its log time
-    entities, tf = scene_at(bag / BAG_FILE, poses[max(poses)], "/hk") if poses else ({}, None)
+    scene = bag.parent / SCENE_FILE
+    if not scene.is_file():
+        print(f"error: no {scene} (a run whose recorder was killed has none)", file=sys.stderr)
+        return 2
+    entities, tf = scene_at(scene, poses[max(poses)], "/hk") if poses else ({}, None)
     if tf is None:
-        print(f"error: {bag} holds no scene at or before {at:g} s", file=sys.stderr)
+        print(f"error: {scene} holds no scene at or before {at:g} s", file=sys.stderr)
         return 2
     t_end = max(poses) * dt
     fig = plt.figure(figsize=(11, 5.4))
@@ -121,7 +126,7 @@ def scene_picture(bag: Path, path: Path, at: float, dt: float, layouts, arrays) 
         ax.tick_params(labelsize=7)
     fig.axes[-1].set_xlabel("simulated time / s")
     fig.suptitle(f"{bag.parent.name} at t = {t_end:.1f} s: the Foxglove layout's view, drawn with matplotlib from "
-                 f"the bag's scene messages", fontsize=9)
+                 f"the run's scene messages", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

@@ -22,13 +22,15 @@ from hk_bringup.bag import read_bag
 from hk_bringup.results import columns, read_trace
 from hk_common import cdr
 from hk_common.discovery import configure_discovery
+from hk_common.topics import STANDARD_TOPICS
 from hk_view.client import Client, free_port, wait_listening
 from hk_view.decode import decode
 
 pytestmark = pytest.mark.timeout(300)
 
 FLOAT_TOPICS = {f"/hk/{t}" for t in TOPICS}
-CHANNELS = FLOAT_TOPICS | {"/clock", "/diagnostics", "/hk/scene", "/hk/trace", "/hk/tf"}
+STANDARD = {f"/hk/{t}" for t in STANDARD_TOPICS}
+CHANNELS = FLOAT_TOPICS | STANDARD | {"/clock", "/diagnostics", "/hk/scene", "/hk/trace", "/hk/tf"}
 DT_NS = 100_000_000                         # one control step: 0.1 s of simulated time
 
 
@@ -78,7 +80,8 @@ def watching(port: int, proc, seconds: float) -> Client:
 
 def assert_every_channel(seen: Counter, at_least: int) -> None:
     """Each channel that carries a message a step got at least ``at_least`` of them."""
-    assert all(seen[t] >= at_least for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics"}), seen
+    assert all(seen[t] >= at_least for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics",
+                                                               "/hk/robot_description"}), seen
 
 
 def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_nothing(tmp_path):

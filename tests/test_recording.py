@@ -47,7 +47,7 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
     assert last["reached_other"] == summary["goals_outside_tests"]
     assert last["reached_normal"] == last["reached_defect"] == 0 and summary["goals_normal"] is None
     assert "malformed: 0" in out.stdout
-    assert {f.stem for f in (tmp_path / "bag_csv").iterdir()} == set(TOPICS)       # the scene's channels left out
+    assert {f.stem for f in (tmp_path / "bag_csv").iterdir()} == set(TOPICS)       # the standard views left out
     # /clock too: one message per step, each step's time once (reliable and keep-all like the other topics).
     times = sorted(decode_clock(raw) * 1e-9 for topic, _, raw in read_bag(tmp_path / "bag") if topic == "/clock")
     assert steps <= len(times) <= steps + 1 and len(set(times)) == len(times)
@@ -59,10 +59,10 @@ def test_every_message_of_every_step_is_recorded_and_exported(tmp_path):
                 topics=[f"/hk/{t}" for t in TOPICS] + ["/clock"]):
             decoded_first.setdefault(channel.topic, msg)
     assert len(decoded_first) == len(TOPICS) + 1 and decoded_first["/hk/pose"].layout.dim[0].label.startswith("step")
-    # The 3D scene beside them, in Foxglove's schemas: a transform at every recorded pose, stamped like it.
-    with open(tmp_path / "bag" / "bag_0.mcap", "rb") as f:
-        scene = [(schema, channel, message) for schema, channel, message in make_reader(f).iter_messages()
-                 if channel.message_encoding == "protobuf"]
+    # The 3D scene in a file of its own beside the bag, in Foxglove's schemas: a transform at every recorded
+    # pose, stamped like it.
+    with open(tmp_path / "scene.mcap", "rb") as f:
+        scene = list(make_reader(f).iter_messages())
     assert {(c.topic, s.name) for s, c, _ in scene} == {("/hk/scene", "foxglove.SceneUpdate"),
                                                          ("/hk/trace", "foxglove.SceneUpdate"),
                                                          ("/hk/tf", "foxglove.FrameTransforms")}
@@ -82,11 +82,12 @@ def test_a_missing_bag_is_an_error(tmp_path):
     assert out.returncode == 2 and "no bag_0.mcap" in out.stderr
 
 
-def test_plots_are_made_from_the_bag_alone(tmp_path):
+def test_plots_are_made_from_the_bag_and_the_scene_alone(tmp_path):
     proc = start_graph(tmp_path / "run", "--steps", "700")
     assert proc.wait(timeout=180) == 0, proc.stderr.read()
     bag = tmp_path / "bag_only"
-    (tmp_path / "run" / "bag").rename(bag)                   # nothing else of the run is at hand
+    (tmp_path / "run" / "bag").rename(bag)                   # nothing else of the run is at hand but the scene
+    (tmp_path / "run" / "scene.mcap").rename(tmp_path / "scene.mcap")
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "plot_bag.py"), str(bag), "--out",
                           str(tmp_path / "plots"), "--scene-at", "55"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr

@@ -1,9 +1,10 @@
 """rosbag2 recordings with MCAP storage, written and read without ROS's rosbag2 (not installable here).
 
-A bag is a directory ``bag/`` with ``bag_0.mcap`` (the graph's messages as CDR, schemas as ros2msg, what `ros2 bag`
-and Foxglove read; beside them the run's 3D scene in Foxglove's protobuf schemas, see hk_view.scene) and
+A bag is a directory ``bag/`` with ``bag_0.mcap`` (the graph's messages as CDR, schemas as ros2msg: one
+serialization format, as rosbag2 requires of a bag; what `ros2 bag`, rosbags and Foxglove read) and
 ``metadata.yaml`` (rosbag2's index, written when the bag is closed; `ros2 bag reindex` rebuilds it if a run was
-killed). Chunks are small, so a bag cut short still holds all but its last chunk, and
+killed). The run's 3D scene, in Foxglove's protobuf schemas (hk_view.scene), is a plain MCAP file of its own
+(SceneWriter) beside the bag. Chunks are small, so a bag cut short still holds all but its last chunk, and
 ``read_bag(..., recover=True)`` reads them.
 """
 from __future__ import annotations
@@ -27,27 +28,21 @@ class BagError(ValueError):
 
 
 class BagWriter:
-    """Append raw messages of known types to a rosbag2 MCAP directory: ``topics`` maps each topic to its type name;
-    a ROS type's schema is its ros2msg definition, ``schemas`` gives any other (name -> schema encoding, schema data,
-    message encoding), as MCAP registers them."""
+    """Append raw CDR messages of ROS types to a rosbag2 MCAP directory: ``topics`` maps each topic to its type
+    name, whose schema is its ros2msg definition (with those of the types it uses)."""
 
-    def __init__(self, directory: Path, topics: dict[str, str],
-                 schemas: dict[str, tuple[str, bytes, str]] | None = None):
+    def __init__(self, directory: Path, topics: dict[str, str]):
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
         self._file = open(self.directory / BAG_FILE, "wb")
         self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
         self._writer.start(profile="ros2", library="hk_bringup.bag")
         self.channels, self.counts = {}, {}
-        known = dict(schemas or {})
-        for name in set(topics.values()) - set(known):
-            known[name] = ("ros2msg", definition(name).encode(), "cdr")
-        schema_ids = {t: self._writer.register_schema(t, known[t][0], known[t][1])
+        schema_ids = {t: self._writer.register_schema(t, "ros2msg", definition(t).encode())
                       for t in sorted(set(topics.values()))}
         self.types = dict(topics)
-        self.encodings = {topic: known[msg_type][2] for topic, msg_type in topics.items()}
         for topic, msg_type in topics.items():
-            self.channels[topic] = self._writer.register_channel(topic, self.encodings[topic], schema_ids[msg_type])
+            self.channels[topic] = self._writer.register_channel(topic, "cdr", schema_ids[msg_type])
             self.counts[topic] = 0
         self.first_ns = self.last_ns = None
 
@@ -83,12 +78,39 @@ class BagWriter:
             "message_count": total, "compression_format": "", "compression_mode": "",
             "relative_file_paths": [BAG_FILE], "custom_data": {},
             "topics_with_message_count": [
-                {"topic_metadata": {"name": t, "type": self.types[t], "serialization_format": self.encodings[t],
+                {"topic_metadata": {"name": t, "type": self.types[t], "serialization_format": "cdr",
                                     "offered_qos_profiles": [], "type_description_hash": ""},
                  "message_count": n} for t, n in self.counts.items()],
             "files": [{"path": BAG_FILE, "starting_time": {"nanoseconds_since_epoch": start},
                        "duration": {"nanoseconds": duration}, "message_count": total}]}}
         (self.directory / "metadata.yaml").write_text(yaml.safe_dump(meta, sort_keys=False))
+
+
+class SceneWriter:
+    """A plain MCAP file of messages in other schemas than ROS's (the 3D scene: Foxglove's protobuf): ``topics``
+    maps each topic to (schema name, schema encoding, schema data); the message encoding is the schema's."""
+
+    def __init__(self, path: Path, topics: dict[str, tuple[str, str, bytes]]):
+        self.path = Path(path)
+        self._file = open(self.path, "wb")
+        self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
+        self._writer.start(profile="", library="hk_bringup.bag")
+        self.channels = {}
+        for topic, (name, encoding, data) in topics.items():
+            schema = self._writer.register_schema(name, encoding, data)
+            self.channels[topic] = self._writer.register_channel(topic, encoding, schema)
+
+    def write(self, topic: str, data: bytes, log_ns: int) -> None:
+        self._writer.add_message(self.channels[topic], log_time=log_ns, data=data, publish_time=log_ns)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        try:
+            self._writer.finish()
+        finally:
+            self._file.close()
 
 
 def read_bag(directory: Path, recover: bool = False):

@@ -44,8 +44,8 @@ class RecorderNode(Node):
         self.task: list[float] = []
         cfg = load_experiment(config)
         self.topics = topic_table(cfg.motors)
-        self.recorder = Recorder(self, Path(bag), self.topics, self.on_message, SceneBuilder(cfg.sim, cfg.task),
-                                 tap)
+        self.recorder = Recorder(self, Path(bag), self.topics, self.on_message, cfg.sim.control_dt,
+                                 SceneBuilder(cfg.sim, cfg.task), tap)
         self.diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_timer(REPORT_PERIOD_S, self.report, clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -1,5 +1,7 @@
-"""The recorder of a graph run: every topic into the bag, the decoded messages of the trajectory's topics to a
-callback, and at the end the run's 3D scene (hk_view.scene) from the recorded poses, stamped like them. In the
+"""The recorder of a graph run: every topic into the bag (the contract's, the standard views', /clock and the
+graph's parameter changes), the decoded messages of the trajectory's topics to a callback, and at the end the
+run's 3D scene (hk_view.scene) from the recorded poses, stamped like them, into a file of its own beside the bag
+(Foxglove's protobuf schemas: a rosbag2 bag holds one serialization format, cdr). In the
 multi-process graph it runs in the supervisor's process and takes everything over DDS; in the composed graph it
 runs inside the container (hk_bringup.container), takes every message in-process (hk_common.intra) and reports its
 progress on /diagnostics, so that no topic has to go out over DDS for it."""
@@ -9,7 +11,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from hk_common.topics import POSE, TASK
+from hk_common.topics import POSE, ROBOT_DESCRIPTION, STAMP_OFFSET, STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK
 from hk_view.scene import SCHEMAS as SCENE_SCHEMAS
 from hk_view.scene import SceneBuilder, schema_of
 
@@ -21,6 +23,7 @@ ACTIVE_GOAL = TASK.index("active_goal")
 CLOCK = "/clock"        # recorded beside the graph's topics; its key in last_step and the readiness view
 PARAMETER_EVENTS = "/parameter_events"      # rclpy's record of every parameter change, recorded for the graph's
 PARAMETER_EVENT = "rcl_interfaces/msg/ParameterEvent"      # nodes
+SCENE_FILE = "scene.mcap"     # the 3D scene, beside bag/ in the run directory
 
 
 class Recorder:
@@ -30,8 +33,8 @@ class Recorder:
     loses messages under load)."""
 
     def __init__(self, node, bag_dir: Path, topics: dict[str, tuple[str, ...]],
-                 on_message: Callable[[str, list[float]], None], scene: SceneBuilder | None = None,
-                 tap: Callable[[str, bytes], None] | None = None):
+                 on_message: Callable[[str, list[float]], None], control_dt: float,
+                 scene: SceneBuilder | None = None, tap: Callable[[str, bytes], None] | None = None):
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
@@ -42,20 +45,17 @@ class Recorder:
         self.node = node
         namespace = node.get_namespace()
         self.malformed = 0
+        self.error: OSError | None = None
         self.last_step: dict[str, int] = {}
         types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
+        types.update({f"{namespace}/{t}": msg_type for t, msg_type in STANDARD_TOPICS.items()})
         types[CLOCK] = "rosgraph_msgs/msg/Clock"
         types[PARAMETER_EVENTS] = PARAMETER_EVENT
         self.scene, self.tap = scene, tap
+        self.scene_path = Path(bag_dir).parent / SCENE_FILE
         self.poses: dict[int, tuple[int, float, float, float]] = {}     # step -> (log time, x, y, yaw)
         self.active: dict[int, int] = {}                                # step -> the active goal
-        schemas = {}
-        if scene is not None:
-            for name in SCENE_SCHEMAS:
-                schema_name, encoding, data = schema_of(name)
-                types[f"{namespace}/{name}"] = schema_name
-                schemas[schema_name] = (encoding, data, encoding)
-        self.bag = BagWriter(bag_dir, types, schemas)
+        self.bag = BagWriter(bag_dir, types)
         self.subs = []
         self.topic_index = {name: i for i, name in enumerate(topics)}
         self.published: set[str] = set()            # the topics that had publishers when the run started
@@ -64,7 +64,7 @@ class Recorder:
 
             def callback(raw, topic=name, full=full, layout=layout):
                 log_ns = time.time_ns()
-                self.bag.write(full, raw, log_ns)          # the bag keeps everything that was on the wire
+                self.record(full, raw, log_ns)          # the bag keeps everything that was on the wire
                 if self.tap is not None:
                     self.tap(full, raw)
                 message = decoded(topic, layout, raw)
@@ -79,6 +79,7 @@ class Recorder:
                 if topic in TRACE_TOPICS:
                     on_message(topic, message)
             self.subs.append(raw_subscription(node, Float64MultiArray, full, callback, LOCKSTEP_QOS))
+        self.subscribe_views(namespace, control_dt)
         self.topic_index[CLOCK] = len(self.subs)
         self.subs.append(raw_subscription(node, Clock, CLOCK, self.on_clock, LOCKSTEP_QOS))
         from rcl_interfaces.msg import ParameterEvent
@@ -88,8 +89,43 @@ class Recorder:
         self.subs.append(node.create_subscription(ParameterEvent, PARAMETER_EVENTS, self.on_parameter_event,
                                                   qos_profile_parameter_events, raw=True))
 
+    def record(self, topic: str, raw: bytes, log_ns: int | None = None) -> None:
+        """Into the bag; a write that fails (a full disk) is kept in ``error`` for the run's loop to end the run
+        with, instead of raising inside a callback (where the executor would log it as a crash), and nothing
+        more is written."""
+        if self.error is not None:
+            return
+        try:
+            self.bag.write(topic, raw, log_ns)
+        except OSError as err:
+            self.error = err
+
+    def subscribe_views(self, namespace: str, control_dt: float) -> None:
+        """The standard views (hk_sim.views) with the QoS they are sent with; a stamped one's step is its stamp
+        over the control step."""
+        from hk_common.intra import raw_subscription
+        from hk_common.msg_definitions import message_class
+        from hk_common.node import DESCRIPTION_QOS, VIEW_QOS
+        dt_ns = control_dt * 1e9
+        for name, msg_type in STANDARD_TOPICS.items():
+            full = f"{namespace}/{name}"
+
+            def callback(raw, topic=name, full=full):
+                self.record(full, raw)
+                if self.tap is not None:
+                    self.tap(full, raw)
+                if topic in STAMPED_EVERY_STEP:
+                    step = view_step(topic, raw, dt_ns)
+                    if step is None:
+                        self.malformed += 1
+                    else:
+                        self.last_step[topic] = max(step, self.last_step.get(topic, -1))
+            self.topic_index[name] = len(self.subs)
+            qos = DESCRIPTION_QOS if name == ROBOT_DESCRIPTION else VIEW_QOS
+            self.subs.append(raw_subscription(self.node, message_class(msg_type), full, callback, qos))
+
     def on_clock(self, raw: bytes) -> None:
-        self.bag.write(CLOCK, raw)
+        self.record(CLOCK, raw)
         if self.tap is not None:
             self.tap(CLOCK, raw)
         self.last_step[CLOCK] = count_clock(self.last_step)
@@ -99,7 +135,7 @@ class Recorder:
         at a node's start) do not."""
         changes = parameter_changes(raw, self.namespace)
         if changes:
-            self.bag.write(PARAMETER_EVENTS, raw)
+            self.record(PARAMETER_EVENTS, raw)
             at = self.last_step.get("pose", -1) + 1          # (rclpy stamps the event with wall-clock time)
             self.parameter_changes += [{**c, "step": at} for c in changes]
 
@@ -113,16 +149,19 @@ class Recorder:
         self.bag.close()
 
     def write_scene(self) -> None:
-        """The scene of every recorded step, stamped with that step's pose: a bag opened in Foxglove shows the
-        view the live viewer showed. (Written at the end, so it costs the run's steps nothing.)"""
+        """The scene of every recorded step, stamped with that step's pose, into SCENE_FILE: the bag and it
+        opened together in Foxglove show the view the live viewer showed. (Written at the end, so it costs the
+        run's steps nothing.)"""
+        from .bag import SceneWriter
         namespace = self.node.get_namespace()
-        for step in sorted(self.poses):
-            log_ns, x, y, yaw = self.poses[step]
-            if step in self.active:
-                self.scene.set_active(self.active[step])
-            self.scene.add(step, x, y, yaw)
-            for name, data in self.scene.flush(log_ns):
-                self.bag.write(f"{namespace}/{name}", data, log_ns)
+        with SceneWriter(self.scene_path, {f"{namespace}/{name}": schema_of(name) for name in SCENE_SCHEMAS}) as out:
+            for step in sorted(self.poses):
+                log_ns, x, y, yaw = self.poses[step]
+                if step in self.active:
+                    self.scene.set_active(self.active[step])
+                self.scene.add(step, x, y, yaw)
+                for name, data in self.scene.flush(log_ns):
+                    out.write(f"{namespace}/{name}", data, log_ns)
 
 
 def decoded(topic: str, layout, raw: bytes) -> list[float] | None:
@@ -151,6 +190,16 @@ def parameter_changes(raw: bytes, namespace: str) -> list[dict]:
             for p in event.changed_parameters]
 
 
+def view_step(topic: str, raw: bytes, dt_ns: float) -> int | None:
+    """The control step of a message of a stamped standard view (CDR bytes), from its header's stamp over the
+    control step (``dt_ns``); None if it holds no stamp."""
+    from hk_common.cdr import CdrError, decode_stamp
+    try:
+        return round(decode_stamp(raw, STAMP_OFFSET[topic]) / dt_ns)
+    except CdrError:
+        return None
+
+
 def count_clock(last_steps: dict[str, int]) -> int:
     """The step of one more /clock message. A clock carries a time, not a step; in lock-step the simulator sends
     one per step from step 0 (reliable, in order), so the count is the step. It matters because the last clock
@@ -158,7 +207,7 @@ def count_clock(last_steps: dict[str, int]) -> int:
     return last_steps.get(CLOCK, -1) + 1
 
 
-PERIODIC = {"h1_state"}         # topics with a message every few steps, not every step
+PERIODIC = {"h1_state", ROBOT_DESCRIPTION}     # topics with a message every few steps (or once), not every step
 
 
 def recorded_through(last_steps: dict[str, int], published: set[str]) -> int:

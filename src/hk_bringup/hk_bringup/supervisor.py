@@ -20,7 +20,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable
 from pathlib import Path
 
@@ -33,7 +33,7 @@ from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
-from hk_common.topics import TASK, topic_table
+from hk_common.topics import STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK, topic_table
 from hk_sim.config import SimNodeParams
 from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
@@ -55,10 +55,29 @@ from .recorder import (
     parameter_changes,
     parse_report,
     recorded_through,
+    view_step,
 )
 from .results import summarize, trace_columns, trace_row, write_run_dir
 
 TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries of a task message
+RECENT_S = 6.0          # the progress line's current rate: simulated over wall-clock time in about these seconds
+
+
+class RecentRate:
+    """Simulated seconds per wall-clock second over the last ``span`` wall-clock seconds of progress reports."""
+
+    def __init__(self, span: float):
+        self.span = span
+        self.points: deque[tuple[float, float]] = deque()      # (wall, simulated) of each report
+
+    def add(self, wall: float, simulated: float) -> float:
+        """Note a report; the rate since the oldest one within the span (since the start before there is one)."""
+        points = self.points
+        points.append((wall, simulated))
+        while len(points) > 2 and wall - points[1][0] >= self.span:
+            points.popleft()
+        w0, s0 = points[0] if len(points) > 1 else (0.0, 0.0)
+        return (simulated - s0) / max(wall - w0, 1e-9)
 
 __all__ = ["GraphError", "Supervisor"]
 
@@ -106,6 +125,7 @@ class Supervisor:
         self.processes = NodeProcesses(self.run_dir / "logs", graph_dir)
         self.rows: dict[int, dict] = {}
         self.newest = -1                # the highest step seen on any topic of the trajectory
+        self.recent = RecentRate(RECENT_S)
         # Lock-step: a run that advances no step for this long has lost a message (or a node hangs): stop it.
         self.stall_timeout = stall_timeout
         self.reached = {"normal": 0, "defect": 0, "other": 0}     # the referee's counts, as the task topic says
@@ -133,6 +153,8 @@ class Supervisor:
         executor.spin_once(timeout_sec=0.05)
         if self.stop_signal is not None:
             raise KeyboardInterrupt
+        if self.recorder is not None and self.recorder.error is not None:
+            raise self.recorder.error           # the bag could not be written (run_graph.py says which file)
 
     def run(self) -> dict:
         lock = DomainLock(self.domain_id, self.run_dir)
@@ -174,7 +196,7 @@ class Supervisor:
                     viewer = self.start_viewer(params)
                     executor.add_node(viewer)
                 self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.on_message,
-                                         SceneBuilder(self.cfg.sim, self.cfg.task),
+                                         self.cfg.sim.control_dt, SceneBuilder(self.cfg.sim, self.cfg.task),
                                          tap=viewer.feed if viewer is not None else None)
             self.wait_and_start(node, executor)
             self.started = time.perf_counter()
@@ -274,7 +296,7 @@ class Supervisor:
                          reports=self.reports, start_ready=client.service_is_ready())
         matched = parse_report(self.reports.get(RECORDER, {}))[1]
         own = {n.name for n in self.nodes}
-        for t in [*self.topics, CLOCK]:
+        for t in [*self.topics, *STANDARD_TOPICS, CLOCK]:
             full = CLOCK if t == CLOCK else f"{ns}/{t}"
             # Only the graph's own publishers: a foreign one (note_foreign) never matches the recorder, whose
             # reader sits in the run's partition, and must not hold the start.
@@ -431,6 +453,11 @@ class Supervisor:
                 self.parameter_changes += [{**c, "step": last_steps.get("pose", -1) + 1}
                                            for c in parameter_changes(raw, self.namespace)]
             topic = full[len(prefix):] if full.startswith(prefix) else None
+            if topic in STAMPED_EVERY_STEP:
+                step = view_step(topic, raw, self.cfg.sim.control_dt * 1e9)
+                if step is not None:
+                    last_steps[topic] = max(step, last_steps.get(topic, -1))
+                continue
             message = decoded(topic, self.topics[topic], raw) if topic in self.topics else None
             if message is None:
                 continue
@@ -452,8 +479,10 @@ class Supervisor:
         wall = time.perf_counter() - t0
         goals = [f"{'normal' if w == 'normal' else 'defective'} test {self.reached[w]}"
                  for w, seen in self.schedule.coverage(steps + 1).items() if seen != "not reached"]
+        now = self.recent.add(wall, sim_t)
         self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated "
-                      f"({self.schedule.stage(steps)}), {sim_t / max(wall, 1e-9):5.1f}x real time"
+                      f"({self.schedule.stage(steps)}), {now:5.1f}x real time now, "
+                      f"{sim_t / max(wall, 1e-9):.1f}x on average"
                       + (f", goals: {', '.join(goals)}" if goals else ""))
 
     def note_foreign(self) -> None:

@@ -39,6 +39,16 @@ def encode_clock(seconds: float) -> bytes:
     return _HEADER + struct.pack("<iI", ns // 1_000_000_000, ns % 1_000_000_000)
 
 
+def decode_stamp(raw: bytes, at: int = 4) -> int:
+    """The header stamp in ns of a stamped message's little-endian CDR bytes, the stamp at byte ``at`` (4, right
+    after the encapsulation, for a message that begins with its header; 8 for a MarkerArray's first marker);
+    CdrError if the bytes are too short or not little-endian CDR."""
+    if len(raw) < at + 8 or raw[:2] != b"\x00\x01":
+        raise CdrError("not a little-endian CDR message with a header stamp")
+    sec, nsec = struct.unpack_from("<iI", raw, at)
+    return sec * 1_000_000_000 + nsec
+
+
 def decode_clock(raw: bytes) -> int:
     """The time of a rosgraph_msgs/Clock in ns; CdrError if the bytes are malformed."""
     if len(raw) < 12 or raw[:2] != b"\x00\x01":

@@ -59,3 +59,10 @@ def definition(type_name: str) -> str:
                 add(dep_pkg, dep)
     add(package, text)
     return "\n".join(part.rstrip("\n") for part in parts) + "\n"
+
+
+def message_class(type_name: str):
+    """The Python class of a ROS message type 'package/msg/Name' (imports the package's generated module)."""
+    import importlib
+    package, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)

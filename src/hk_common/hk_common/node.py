@@ -25,6 +25,14 @@ from .topics import BadMessage, check, label, topic_table
 # wait instead of losing samples. (Volatile: the supervisor starts the graph only once every endpoint is matched.)
 LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL,
                           durability=DurabilityPolicy.VOLATILE)
+# The standard views (hk_sim.views): reliable as ROS tools subscribe by default, but keep-last, so that a reader
+# that falls behind loses the oldest messages instead of holding the writer; deep enough that the recorder, which
+# takes every message, keeps up under load (100 steps).
+VIEW_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=100,
+                      durability=DurabilityPolicy.VOLATILE)
+# robot_description as robot_state_publisher sends it: the one message kept for every late joiner.
+DESCRIPTION_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class TopicPublisher:

@@ -14,6 +14,13 @@ from collections.abc import Sequence
 TOPIC_NAMES = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b", "h2_status",
                "h1_state")
 
+# Beside the contract, the simulator publishes the simulation in ROS's standard types (hk_sim.views): topic ->
+# type. Not part of the lock-step loop (keep-last; nothing waits for them); the recorder records them.
+JOINT_STATES, ODOM, MARKERS, ROBOT_DESCRIPTION = "joint_states", "odom", "markers", "robot_description"
+STANDARD_TOPICS = {JOINT_STATES: "sensor_msgs/msg/JointState", ODOM: "nav_msgs/msg/Odometry",
+                   MARKERS: "visualization_msgs/msg/MarkerArray", ROBOT_DESCRIPTION: "std_msgs/msg/String"}
+STAMPED_EVERY_STEP = (JOINT_STATES, ODOM, MARKERS)      # one message a step, stamped with its simulated time
+STAMP_OFFSET = {JOINT_STATES: 4, ODOM: 4, MARKERS: 8}   # where in the CDR bytes the stamp lies (hk_common.cdr)
 
 # The layouts that do not depend on the robot.
 POSE = ("step", "time", "x", "y", "yaw", "vx", "vy", "yaw_rate", "contact", "defect")

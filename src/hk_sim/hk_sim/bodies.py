@@ -2,7 +2,8 @@
 
 A body is made in a pybullet world from the simulator's configuration; ``actuate(commands)`` takes one command
 in [-1, 1] per motor (in MOTORS order, the defect already applied) and steps the physics through one control
-step; ``sense()`` returns one raw sensor value per motor (before the defect and the noise, which the simulator
+step; ``read()`` returns the motors' joint states (pybullet's: position, velocity, reaction, motor torque) and
+``sense(states)`` one raw sensor value per motor from them (before the defect and the noise, which the simulator
 adds alike for every body). ``id`` is the pybullet body, RIDE_HEIGHT its centre's height at the start, LENGTH its
 length in m.
 """
@@ -48,9 +49,12 @@ class Nimm4:
             self.contacts.apply()
             p.stepSimulation(physicsClientId=self.client)
 
-    def sense(self) -> list[float]:
+    def read(self):
+        return p.getJointStates(self.id, self.joints, physicsClientId=self.client)
+
+    def sense(self, states) -> list[float]:
         speed = self.speed
-        return [st[1] / speed for st in p.getJointStates(self.id, self.joints, physicsClientId=self.client)]
+        return [st[1] / speed for st in states]
 
 
 class Hexapod:
@@ -80,8 +84,10 @@ class Hexapod:
         for _ in range(self.substeps):
             p.stepSimulation(physicsClientId=self.client)
 
-    def sense(self) -> list[float]:
-        states = p.getJointStates(self.id, self.joints, physicsClientId=self.client)
+    def read(self):
+        return p.getJointStates(self.id, self.joints, physicsClientId=self.client)
+
+    def sense(self, states) -> list[float]:
         return [st[0] / r for st, r in zip(states, self.ranges)]
 
 

@@ -105,3 +105,5 @@ class SimNodeParams(NodeParams):
                                    hi=1e6)
     max_steps: int = param(0, "stop stepping after this many control steps (0: never)", lo=0, read_only=True)
     gui: bool = param(False, "open the pybullet window (needs a display)", read_only=True)
+    standard_views: bool = param(True, "publish joint_states, odom, markers and robot_description beside the "
+                                 "topic contract (hk_sim.views)", read_only=True)

@@ -1,5 +1,6 @@
 """ROS 2 bridge of the simulator: subscribes y^R, steps the world, publishes x^R, the pose and /clock, and the
 goal task's referee (hk_common.task) on the task topic: the active goal and the goals reached, from the pose.
+Beside them, the same steps in ROS's standard types (joint_states, odom, markers, robot_description: hk_sim.views).
 
 Lock-step (default): nothing moves until ``~/start`` is called; then step k's observation is published and the
 world steps only when the motor command of step k has arrived. Real-time: a timer steps the world at
@@ -20,6 +21,7 @@ from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
 
 from .config import SimConfig, SimNodeParams
+from .views import StandardViews
 from .world import CommandError, Simulator
 
 RUNTIME_KEYS = {"defect_time"}
@@ -44,6 +46,7 @@ class SimNode(HkNode):
         # Simulated time, as CDR bytes (no message object a step); reliable and keep-all like every topic of the
         # graph, so that the recording holds every step's clock.
         self.pub_clock = intra.raw_publish(self.create_publisher(Clock, "/clock", LOCKSTEP_QOS))
+        self.views = StandardViews(self, self.config, self.task) if self.params.standard_views else None
         self.subscribe("motor_commands", self.on_command)
         self.create_service(Trigger, "~/start", self.on_start)
         self.obs = None
@@ -57,6 +60,8 @@ class SimNode(HkNode):
 
     def on_task(self, new_task, changes) -> None:
         self.referee.configure(new_task)
+        if self.views is not None:
+            self.views.configure(new_task)
 
     def on_params(self, new_params, changes) -> None:
         if self.timer is not None:          # real time, running: step at the new rate from now on
@@ -91,6 +96,8 @@ class SimNode(HkNode):
                                    + (", the defect in force" if o.defect else "")
                                    + f"; goals reached so far: {self.referee.reached}")
         self.pub_clock(encode_clock(o.time))
+        if self.views is not None:                      # after the loop's messages: off the step's path
+            self.views.publish(o, self.referee.active)
 
     def finished(self) -> bool:
         return 0 < self.params.max_steps <= self.obs.step

@@ -34,6 +34,8 @@ class Observation:
     velocity: np.ndarray     # vx, vy in m/s (world frame), yaw rate in rad/s (exact)
     contact: bool            # the robot touches a wall or an obstacle
     defect: bool             # the motor defect is in force
+    joints: tuple = ((), (), ())    # each motor's joint position (rad), velocity (rad/s) and motor torque (N m):
+                                    # the truth, before the defect and the noise
 
     def pose_values(self) -> list[float]:
         """The entries of the pose topic after its step: time, x, y, yaw, vx, vy, yaw rate, contact, defect."""
@@ -119,7 +121,8 @@ class Simulator:
 
     def _observe(self, defect: bool) -> Observation:
         c = self.client
-        sensed = self.body.sense()
+        states = self.body.read()
+        sensed = self.body.sense(states)
         wheel = np.array([v * sign for v, sign in zip(sensed, self._defect_sign)] if defect else sensed)
         wheel += self.noise.sample()
         (x, y, _), orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
@@ -127,5 +130,6 @@ class Simulator:
         yaw = math.atan2(2.0 * (orn[3] * orn[2] + orn[0] * orn[1]), 1.0 - 2.0 * (orn[1] ** 2 + orn[2] ** 2))
         ground = self.ground
         contact = any(cp[2] != ground for cp in p.getContactPoints(self.robot, physicsClientId=c))
+        joints = (tuple(st[0] for st in states), tuple(st[1] for st in states), tuple(st[3] for st in states))
         return Observation(self.step_count, self.time, wheel, np.array([x, y, yaw]), np.array([vx, vy, wz]),
-                           contact, defect)
+                           contact, defect, joints)

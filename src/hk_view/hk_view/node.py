@@ -20,6 +20,7 @@ reaches the graph.
 """
 from __future__ import annotations
 
+import logging
 import threading
 from dataclasses import dataclass
 
@@ -31,20 +32,28 @@ from rclpy.clock import Clock as RosClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Float64MultiArray
 
 from hk_common import cdr
 from hk_common.config import param, specs
 from hk_common.intra import destroy_raw_subscription, raw_subscription
-from hk_common.msg_definitions import definition
-from hk_common.node import HkNode
+from hk_common.msg_definitions import definition, message_class
+from hk_common.node import DESCRIPTION_QOS, HkNode
 from hk_common.node_params import NodeParams
 from hk_common.spin import spin_node
-from hk_common.topics import POSE, TASK, BadMessage, check
+from hk_common.topics import (
+    POSE,
+    ROBOT_DESCRIPTION,
+    STAMP_OFFSET,
+    STAMPED_EVERY_STEP,
+    STANDARD_TOPICS,
+    TASK,
+    BadMessage,
+    check,
+)
 from hk_sim.config import SimConfig
 
 from .scene import SCHEMAS, SceneBuilder, schema_of
+from .serving import RefusedClients
 
 CLOCK_TOPIC, DIAGNOSTICS_TOPIC = "/clock", "/diagnostics"
 FLOAT_ARRAY, CLOCK_TYPE = "std_msgs/msg/Float64MultiArray", "rosgraph_msgs/msg/Clock"
@@ -100,13 +109,15 @@ class ViewerNode(HkNode):
         ns = self.get_namespace().rstrip("/")
         self.dt_ns = round(self.config.control_dt * 1e9)
         self.scene = SceneBuilder(self.config, self.task)
+        self.types = {f"{ns}/{t}": FLOAT_ARRAY for t in self.topics}
+        self.types.update({f"{ns}/{t}": msg_type for t, msg_type in STANDARD_TOPICS.items()})
+        self.types[CLOCK_TOPIC] = CLOCK_TYPE
         ros_schema = {name: Schema(name=name, encoding="ros2msg", data=definition(name).encode())
-                      for name in (FLOAT_ARRAY, CLOCK_TYPE, DIAGNOSTICS_TYPE)}
-        self.channels = {f"{ns}/{t}": Channel(f"{ns}/{t}", message_encoding="cdr",
-                                              schema=ros_schema[FLOAT_ARRAY])
-                         for t in self.topics}
-        self.channels[CLOCK_TOPIC] = Channel(CLOCK_TOPIC, message_encoding="cdr",
-                                             schema=ros_schema[CLOCK_TYPE])
+                      for name in {*self.types.values(), DIAGNOSTICS_TYPE}}
+        self.channels = {topic: Channel(topic, message_encoding="cdr", schema=ros_schema[msg_type])
+                         for topic, msg_type in self.types.items()}
+        self.description_topic = f"{ns}/{ROBOT_DESCRIPTION}"
+        self.description: bytes | None = None       # the URDF, sent again to each client that subscribes to it
         # The nodes' /diagnostics, a message a second each: every one is sent on, from a subscription of its own.
         self.diagnostics = Channel(DIAGNOSTICS_TOPIC, message_encoding="cdr", schema=ros_schema[DIAGNOSTICS_TYPE])
         self.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC,
@@ -125,6 +136,10 @@ class ViewerNode(HkNode):
         self.listener = Listener()
         self.sync_subscriptions()
         host, port = self.params.host, self.params.port
+        sdk_log = logging.getLogger("foxglove")        # the SDK's own log, a refused client said plainly
+        sdk_log.handlers[:] = [RefusedClients(self.say_sdk)]
+        sdk_log.propagate = False
+        foxglove.set_log_level("INFO")
         try:
             self.server = foxglove.start_server(name="homeokinesis-ros", host=host, port=port,
                                                 capabilities=[Capability.Time], server_listener=self.listener)
@@ -136,6 +151,13 @@ class ViewerNode(HkNode):
         self.timer = None
         self.on_params(self.params, {})
 
+    def say_sdk(self, level: int, text: str) -> None:
+        # (rclpy refuses two severities from one line of code: one call each)
+        if level >= logging.WARNING:
+            self.get_logger().warning(text)
+        else:
+            self.get_logger().info(text)
+
     def sync_subscriptions(self) -> None:
         """Subscribe to the topics whose channels a client subscribes to, and to pose and task always (the scene
         is made from them, and a client that joins late gets the whole trace of the last minute)."""
@@ -145,12 +167,14 @@ class ViewerNode(HkNode):
         for topic in set(self.subs) - needed:
             destroy_raw_subscription(self.reader, self.subs.pop(topic))
         for topic in needed - set(self.subs):
-            self.subs[topic] = raw_subscription(self.reader, Clock if topic == CLOCK_TOPIC else Float64MultiArray,
+            self.subs[topic] = raw_subscription(self.reader, message_class(self.types[topic]),
                                                 self.resolve_topic_name(topic),
                                                 lambda raw, topic=topic: self.newest.__setitem__(topic, raw),
-                                                VIEW_QOS)
+                                                DESCRIPTION_QOS if topic == self.description_topic else VIEW_QOS)
         if new & {c.topic() for c in self.scene_channels.values()}:
             self.scene.refresh()            # a client that has just come needs the world and the whole trace
+        if self.description_topic in new and self.description is not None:
+            self.newest.setdefault(self.description_topic, self.description)
 
     def reads(self) -> list[str]:
         return sorted(sub.topic_name for sub in self.subs.values()) if self.reader else ["what the recorder records"]
@@ -181,9 +205,14 @@ class ViewerNode(HkNode):
     def forward(self, topic: str, raw: bytes) -> None:
         """One message to its channel, stamped with its step's time (a malformed one as it is, with the newest
         time seen, and counted); the pose and the task to the scene."""
+        name = topic.rsplit("/", 1)[-1]
         try:
             if topic == CLOCK_TOPIC:
                 stamp_ns, name = cdr.decode_clock(raw), None
+            elif topic == self.description_topic:
+                stamp_ns, self.description = self.latest_ns, raw
+            elif name in STAMPED_EVERY_STEP:
+                stamp_ns = cdr.decode_stamp(raw, STAMP_OFFSET[name])
             else:
                 name = topic.rsplit("/", 1)[-1]
                 step, values = check(name, self.topics[name], cdr.decode(raw))
