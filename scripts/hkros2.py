@@ -8,23 +8,30 @@ machine (with several, it lists them to pick from).
     hkros2.py ... node info NODE
     hkros2.py ... topic list [-t]
     hkros2.py ... topic info TOPIC
-    hkros2.py ... topic echo TOPIC [--once]
-    hkros2.py ... topic hz TOPIC [--window SECONDS]
+    hkros2.py ... topic echo TOPIC [--once] [--flow-style]
+    hkros2.py ... topic hz TOPIC [--window MESSAGES]
     hkros2.py ... param list NODE
     hkros2.py ... param get NODE NAME
     hkros2.py ... param set NODE NAME VALUE
 
-With a full ROS 2 Jazzy install the stock commands do the same against the same graph: `ros2 node list`,
-`ros2 topic list -t`, `ros2 topic echo /hk/b`, `ros2 param set /hk/hk_h1 eps 0.05`, ... (with ROS_DOMAIN_ID set).
+Its manners are ros2's: `topic echo` prints each message as block-style YAML and `topic hz` the rate every second,
+both until Ctrl-C, and both wait for a topic that is not there yet; Ctrl-C ends any verb quietly with exit status
+2, SIGTERM with 15 (what ros2 returns); a node or topic that the graph does not have is an error as soon as the
+graph is known. With a full ROS 2 Jazzy install the stock commands do the same against the same graph: `ros2 node
+list`, `ros2 topic list -t`, `ros2 topic echo /hk/b`, `ros2 param set /hk/hk_h1 eps 0.05`, ... (with
+ROS_DOMAIN_ID set; the README says which verbs work and how well).
 """
 from __future__ import annotations
 
 import argparse
 import importlib
 import json
+import math
 import os
+import signal
 import sys
 import time
+from collections import deque
 from pathlib import Path
 
 import yaml
@@ -43,8 +50,18 @@ def parse_args(argv=None):
     ap.add_argument("rest", nargs="*")
     ap.add_argument("-t", "--show-types", action="store_true", help="topic list: show the types")
     ap.add_argument("--once", action="store_true", help="topic echo: print one message and exit")
-    ap.add_argument("--window", type=float, default=3.0, help="topic hz: seconds to measure")
+    ap.add_argument("--flow-style", action="store_true", help="topic echo: print arrays and messages in YAML's "
+                    "flow style ([a, b], {k: v})")
+    ap.add_argument("-w", "--window", type=positive_int, default=10000,
+                    help="topic hz: the rate over the newest this many messages (as ros2: 10000)")
     return ap.parse_args(argv)
+
+
+def positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive number of messages, got {text}")
+    return value
 
 
 # How long an answer must stay the same to count as the whole graph: short when the run's graph.json says what
@@ -153,41 +170,59 @@ class Cli:
         print(f"Publisher count: {pubs}")
         print(f"Subscription count: {subs}")
 
-    def subscribe(self, topic: str, callback):
-        self.node.create_subscription(message_class(self.topic_type(topic)), topic, callback, 100)
+    def published_type(self, topic: str) -> str:
+        """The topic's type, once it has one: as ros2's echo and hz do, say so and wait while it has none."""
+        types = dict(self.node.get_topic_names_and_types()).get(topic)
+        if not types:
+            self.wait_for_graph("topics")
+            types = dict(self.node.get_topic_names_and_types()).get(topic)
+        if not types:
+            print(f"WARNING: topic [{topic}] does not appear to be published yet", flush=True)
+        while not types:
+            self.executor.spin_once(timeout_sec=0.1)
+            types = dict(self.node.get_topic_names_and_types()).get(topic)
+        return types[0]
 
-    def topic_echo(self, topic: str, once: bool):
+    def subscribe(self, topic: str, callback):
+        """A subscription that matches any publisher: best effort, as ros2's echo and hz take a topic whose
+        writers they do not know (a best-effort reader matches reliable writers too)."""
+        from rclpy.qos import qos_profile_sensor_data
+        self.node.create_subscription(message_class(self.published_type(topic)), topic, callback,
+                                      qos_profile_sensor_data)
+
+    def topic_echo(self, topic: str, once: bool, flow_style: bool):
         done = []
 
         def show(msg):
-            print(yaml.safe_dump(to_dict(msg), sort_keys=False, default_flow_style=None).rstrip())
+            print(yaml.safe_dump(to_dict(msg), sort_keys=False, default_flow_style=flow_style, width=math.inf,
+                                 allow_unicode=True), end="")
             print("---", flush=True)
             done.append(1)
         self.subscribe(topic, show)
-        try:
-            while not (once and done):
-                self.executor.spin_once(timeout_sec=0.1)
-        except KeyboardInterrupt:
-            pass
+        while not (once and done):
+            self.executor.spin_once(timeout_sec=0.1)
 
-    def topic_hz(self, topic: str, window: float):
-        stamps = []
-        self.subscribe(topic, lambda msg: stamps.append(time.monotonic()))
-        end = time.monotonic() + self.timeout
-        while not stamps and time.monotonic() < end:      # matching a new subscription can take a while
-            self.executor.spin_once(timeout_sec=0.05)
-        stamps.clear()
-        self.spin(window)
-        if len(stamps) < 2:
-            raise SystemExit(f"no messages on {topic} within {window} s")
-        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
-        mean = sum(gaps) / len(gaps)
-        print(f"average rate: {1 / mean:.3f}")
-        print(f"\tmin: {min(gaps):.3f}s max: {max(gaps):.3f}s window: {len(stamps)}")
+    def topic_hz(self, topic: str, window: int):
+        """ros2's hz: every second of arrivals, the rate, min, max and standard deviation of the gaps between the
+        newest ``window`` messages, until Ctrl-C."""
+        rate = Rate(window)
+        self.subscribe(topic, lambda msg: rate.arrived(time.monotonic()))
+        while True:
+            self.executor.spin_once(timeout_sec=0.1)
+            line = rate.report()
+            if line:
+                print(line, flush=True)
 
     # -- param ---------------------------------------------------------------------------------------------------
+    def known_node(self, node: str) -> None:
+        """SystemExit as ros2 param says it, once the graph is known, if it has no such node."""
+        self.wait_for_graph()
+        if node not in self.nodes():
+            raise SystemExit("Node not found")
+
     def param_list(self, node: str):
         from rcl_interfaces.srv import ListParameters
+        self.known_node(node)
         result = self.call(ListParameters, f"{node}/list_parameters", ListParameters.Request())
         print(f"{node}:")
         for name in sorted(result.result.names):
@@ -195,6 +230,7 @@ class Cli:
 
     def param_get(self, node: str, name: str):
         from rcl_interfaces.srv import GetParameters
+        self.known_node(node)
         result = self.call(GetParameters, f"{node}/get_parameters", GetParameters.Request(names=[name]))
         if not result.values or result.values[0].type == 0:
             raise SystemExit(f"Parameter not set: {name}")
@@ -204,6 +240,7 @@ class Cli:
     def param_set(self, node: str, name: str, text: str):
         from rcl_interfaces.msg import Parameter
         from rcl_interfaces.srv import SetParameters
+        self.known_node(node)
         typed = yaml.safe_load(text)
         result = self.call(SetParameters, f"{node}/set_parameters", SetParameters.Request(
             parameters=[Parameter(name=name, value=to_parameter_value(typed))]))
@@ -213,6 +250,32 @@ class Cli:
             reason += f" (ROS parameters are typed: write {typed}.0 for a floating-point parameter)"
         print("Set parameter successful" if r.successful else f"Setting parameter failed: {reason}")
         return 0 if r.successful else 1
+
+
+class Rate:
+    """The arrival statistics ros2's `topic hz` prints: over the gaps between the newest ``window`` messages, a
+    report once a second of arrivals (none while nothing new arrives)."""
+
+    def __init__(self, window: int):
+        self.gaps: deque[float] = deque(maxlen=window)
+        self.last = self.printed = None
+
+    def arrived(self, t: float) -> None:
+        if self.last is not None:
+            self.gaps.append(t - self.last)
+        self.last = t
+        if self.printed is None:
+            self.printed = t
+
+    def report(self) -> str | None:
+        if not self.gaps or self.last < self.printed + 1.0:
+            return None
+        self.printed = self.last
+        n = len(self.gaps)
+        mean = sum(self.gaps) / n
+        std = math.sqrt(sum((g - mean) ** 2 for g in self.gaps) / n)
+        return (f"average rate: {1 / mean if mean > 0 else 0:.3f}\n\tmin: {min(self.gaps):.3f}s max: "
+                f"{max(self.gaps):.3f}s std dev: {std:.5f}s window: {n}")
 
 
 def message_class(type_name: str):
@@ -309,13 +372,23 @@ def main(argv=None) -> int:
         print(f"error: {verb!r} takes {need[verb]} argument(s), got {len(rest)}: see --help", file=sys.stderr)
         return 2
     domain, expected = find_graph(args)
-    cli = Cli(domain, args.timeout, expected)
-    run = {"node list": lambda: cli.node_list(), "node info": lambda: cli.node_info(*rest),
-           "topic list": lambda: cli.topic_list(args.show_types),
-           "topic info": lambda: cli.topic_info(*rest), "topic echo": lambda: cli.topic_echo(rest[0], args.once),
-           "topic hz": lambda: cli.topic_hz(rest[0], args.window), "param list": lambda: cli.param_list(*rest),
-           "param get": lambda: cli.param_get(*rest), "param set": lambda: cli.param_set(*rest)}[verb]
-    return run() or 0
+    import rclpy
+    from rclpy._rclpy_pybind11 import RCLError
+    from rclpy.executors import ExternalShutdownException
+    try:
+        cli = Cli(domain, args.timeout, expected)
+        run = {"node list": lambda: cli.node_list(), "node info": lambda: cli.node_info(*rest),
+               "topic list": lambda: cli.topic_list(args.show_types), "topic info": lambda: cli.topic_info(*rest),
+               "topic echo": lambda: cli.topic_echo(rest[0], args.once, args.flow_style),
+               "topic hz": lambda: cli.topic_hz(rest[0], args.window), "param list": lambda: cli.param_list(*rest),
+               "param get": lambda: cli.param_get(*rest), "param set": lambda: cli.param_set(*rest)}[verb]
+        return run() or 0
+    except KeyboardInterrupt:           # Ctrl-C: quietly, with the status ros2 gives (its cli: the signal number)
+        return signal.SIGINT
+    except (ExternalShutdownException, RCLError):
+        if rclpy.ok():
+            raise
+        return signal.SIGTERM           # SIGTERM: rclpy shut the context down under the verb
 
 
 if __name__ == "__main__":

@@ -1,11 +1,14 @@
-"""scripts/hkros2.py against a live graph: the verbs of the stock ros2 CLI, finding the graph, and its errors."""
+"""scripts/hkros2.py against a live graph: the verbs of the stock ros2 CLI with its manners (the README's table,
+row by row), finding the graph, and its errors."""
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
 
 import pytest
+import yaml
 
 from graph_helpers import ROOT, interrupt, start_graph, wait_graph_info
 
@@ -21,6 +24,16 @@ def hkros2(*args, env=None):
 def cli(run_dir, *args):
     code, out, _ = hkros2("--run", str(run_dir), *args)
     return code, out
+
+
+def until_signal(run_dir, seconds: float, sig, *args):
+    """Run a verb that goes on until it is stopped; stop it after ``seconds`` with ``sig``."""
+    proc = subprocess.Popen([sys.executable, HKROS2, "--run", str(run_dir), *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(seconds)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=30)
+    return proc.returncode, out, err
 
 
 @pytest.fixture(scope="module")
@@ -45,19 +58,50 @@ def test_node_and_topic_verbs(graph):
     assert code == 0 and "/hk/b [std_msgs/msg/Float64MultiArray]" in out and "/clock [rosgraph_msgs/msg/Clock]" in out
     code, out = cli(graph, "topic", "info", "/hk/motor_commands")
     assert code == 0 and "Publisher count: 1" in out
+
+
+def test_echo_prints_block_yaml_as_ros2_does_and_flow_style_on_request(graph):
     code, out = cli(graph, "topic", "echo", "/hk/b", "--once")
-    assert code == 0 and "step,b_fl,b_fr,b_rl,b_rr" in out and "data:" in out
-    code, out = cli(graph, "topic", "hz", "/hk/pose", "--window", "1.5")
-    assert code == 0 and float(out.split("average rate:")[1].split()[0]) > 10.0
+    assert code == 0 and out.endswith("---\n")
+    message = yaml.safe_load(out.split("---")[0])
+    assert message["layout"]["dim"][0]["label"] == "step,b_fl,b_fr,b_rl,b_rr" and len(message["data"]) == 5
+    assert "\ndata:\n- " in out and "[" not in out                  # block style: one entry a line
+    code, out = cli(graph, "topic", "echo", "/hk/b", "--once", "--flow-style")
+    assert code == 0 and "data: [" in out and yaml.safe_load(out.split("---")[0])["data"][1] > 0
 
 
-def test_an_unknown_topic_or_node_is_named_once_the_graph_is_known(graph):
-    t0 = time.monotonic()
-    code, _, err = hkros2("--run", str(graph), "--timeout", "60", "topic", "echo", "/hk/nosuch", "--once")
-    assert code == 1 and "Unknown topic '/hk/nosuch'" in err
-    assert time.monotonic() - t0 < 30.0          # answered when the run's nodes were found, not at the timeout
-    code, _, err = hkros2("--run", str(graph), "node", "info", "/hk/nosuch")
-    assert code == 1 and "Unable to find node '/hk/nosuch'" in err
+def test_echo_goes_on_until_ctrl_c_and_ends_quietly_with_ros2s_status(graph):
+    code, out, err = until_signal(graph, 6.0, signal.SIGINT, "topic", "echo", "/hk/pose")
+    assert code == 2 and out.count("---\n") >= 2 and "Traceback" not in err, err
+    code, out, err = until_signal(graph, 6.0, signal.SIGTERM, "topic", "echo", "/hk/pose")
+    assert code == 15 and out.count("---\n") >= 2 and "Traceback" not in err, err
+
+
+def test_echo_waits_for_a_topic_that_is_not_there_yet(graph):
+    code, out, err = until_signal(graph, 5.0, signal.SIGINT, "topic", "echo", "/hk/not_yet")
+    assert code == 2 and "WARNING: topic [/hk/not_yet] does not appear to be published yet" in out, (out, err)
+    assert "Traceback" not in err
+
+
+def test_hz_reports_every_second_until_ctrl_c_with_ros2s_figures(graph):
+    code, out, err = until_signal(graph, 7.0, signal.SIGINT, "topic", "hz", "/hk/pose", "--window", "50")
+    reports = [line for line in out.splitlines() if line.startswith("average rate:")]
+    assert code == 2 and len(reports) >= 3 and "Traceback" not in err, (out, err)
+    detail = out.splitlines()[out.splitlines().index(reports[-1]) + 1]
+    assert all(k in detail for k in ("min:", "max:", "std dev:", "window: 50")), detail
+    assert float(reports[-1].split()[-1]) > 10.0
+
+
+def test_an_unknown_topic_or_node_is_an_error_within_2_s(graph):
+    for args, message in ((("topic", "info", "/hk/nosuch"), "Unknown topic '/hk/nosuch'"),
+                          (("node", "info", "/hk/nosuch"), "Unable to find node '/hk/nosuch'"),
+                          (("param", "get", "/hk/nosuch", "eps"), "Node not found"),
+                          (("param", "list", "/hk/nosuch"), "Node not found")):
+        t0 = time.monotonic()
+        code, _, err = hkros2("--run", str(graph), *args)
+        took = time.monotonic() - t0
+        assert code == 1 and message in err, (args, err)
+        assert took < 2.0 + 1.0, (args, took)    # within 2 s of the interpreter's start (about 1 s here)
 
 
 def test_param_verbs(graph):
