@@ -1,6 +1,7 @@
 """Where the live viewer serves, checked before a graph starts. Imports no rclpy."""
 from __future__ import annotations
 
+import logging
 import socket
 
 from hk_common.config import ConfigError
@@ -27,3 +28,25 @@ def check_port(host: str, port: int) -> None:
         except OSError as err:
             raise ConfigError(f"the live view cannot listen on {host}:{port}: {err.strerror} (another viewer or "
                               f"Foxglove bridge? choose another port: --foxglove PORT)") from None
+
+
+SUBPROTOCOL = "foxglove.sdk.v1"     # the only WebSocket subprotocol foxglove-sdk's server accepts
+REFUSED = ("a Foxglove client at {peer} was refused: its WebSocket handshake failed (the server speaks only the "
+           f"subprotocol {SUBPROTOCOL}: the Foxglove app does, Lichtblick from its PR #819 on; the README lists "
+           "the clients)")
+
+
+class RefusedClients(logging.Handler):
+    """The SDK's log of a refused client ("Dropping client HOST:PORT: handshake failed", logger
+    foxglove.websocket.server) as one line that says why, handed to ``say``; its other records to ``say`` as
+    they are."""
+
+    def __init__(self, say):
+        super().__init__()
+        self.say = say
+
+    def emit(self, record: logging.LogRecord) -> None:
+        text = record.getMessage()
+        if text.startswith("Dropping client ") and text.endswith("handshake failed"):
+            text = REFUSED.format(peer=text[len("Dropping client "):].split(": ")[0])
+        self.say(record.levelno, text)
