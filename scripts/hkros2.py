@@ -24,7 +24,6 @@ ROS_DOMAIN_ID set; the README says which verbs work and how well).
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import math
 import os
@@ -37,6 +36,7 @@ from pathlib import Path
 import yaml
 
 from hk_common.discovery import configure_discovery
+from hk_common.msg_definitions import message_class
 from hk_common.service_call import ServiceTimeout, call_idempotent
 
 
@@ -276,12 +276,6 @@ class Rate:
         std = math.sqrt(sum((g - mean) ** 2 for g in self.gaps) / n)
         return (f"average rate: {1 / mean if mean > 0 else 0:.3f}\n\tmin: {min(self.gaps):.3f}s max: "
                 f"{max(self.gaps):.3f}s std dev: {std:.5f}s window: {n}")
-
-
-def message_class(type_name: str):
-    """'std_msgs/msg/Float64MultiArray' -> the class (what rosidl_runtime_py does; it is not on PyPI)."""
-    package, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.{kind}"), name)
 
 
 def to_dict(msg):

@@ -11,8 +11,10 @@ and robot_state_publisher read. The simulator node publishes them (hk_common.top
 - ``robot_description`` (std_msgs/String), once, transient local: the URDF of the body (hk_sim.urdf).
 
 Each per-step message is stamped with the step's simulated time and sent reliable, keep-last (VIEW_QOS): a slow
-or absent reader loses old messages and never holds a lock-step run. The markers change only with the active goal
-or the task: their message is serialized then, and at each step only its stamps are written into the bytes.
+or absent reader loses old messages and never holds a lock-step run. Serializing a message object costs 30-45 us
+(JointState, Odometry) and 300 us (the MarkerArray), as much as the graph may spend on them all: so each message is
+serialized once, with sentinel values where the numbers change, and at each step only the numbers are written into
+those bytes (Patched; the markers again when the active goal or the task changes).
 """
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ import math
 import struct
 
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Quaternion, Vector3
+from geometry_msgs.msg import Point, Vector3
 from nav_msgs.msg import Odometry
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import JointState
@@ -38,7 +40,51 @@ WALL = ColorRGBA(r=0.55, g=0.55, b=0.6, a=1.0)
 GOAL = ColorRGBA(r=0.45, g=0.45, b=0.45, a=0.35)
 ACTIVE_GOAL = ColorRGBA(r=0.1, g=0.75, b=0.25, a=0.55)
 TEXT = ColorRGBA(r=0.0, g=0.0, b=0.0, a=1.0)
-_SENTINEL = struct.pack("<iI", 0x5EC0DE01, 0x0DE0DE02)     # a stamp no marker has: where the stamps lie
+_STAMP = Time(sec=0x5EC0DE01, nanosec=0x0DE0DE02)           # a stamp no message has: where the stamps lie
+_STAMP_BYTES = struct.pack("<iI", _STAMP.sec, _STAMP.nanosec)
+
+
+def _sentinel(k: int) -> float:
+    """The k-th of some doubles no simulation produces (finite, about 1.1e308, each its own bit pattern)."""
+    return struct.unpack("<d", struct.pack("<Q", 0x7FE0DEAD00000000 + k))[0]
+
+
+def _find_all(data: bytes, pattern: bytes) -> list[int]:
+    found, at = [], data.find(pattern)
+    while at >= 0:
+        found.append(at)
+        at = data.find(pattern, at + 1)
+    return found
+
+
+class Patched:
+    """A message serialized once, its header stamps and chosen numbers sentinels (``fill`` puts the doubles it is
+    given into the fields that change, in the order ``write`` will give their values): ``write`` copies the bytes
+    with the new stamp and values in those places. The layout cannot move: strings and sequence lengths stay."""
+
+    def __init__(self, message, fill=None, count: int = 0):
+        stamped = [m.header for m in getattr(message, "markers", [message])]
+        for header in stamped:
+            header.stamp = _STAMP
+        sentinels = [_sentinel(k) for k in range(count)]
+        if fill is not None:
+            fill(iter(sentinels))
+        data = serialize_message(message)
+        self.stamps = _find_all(data, _STAMP_BYTES)
+        self.places = [_find_all(data, struct.pack("<d", v)) for v in sentinels]
+        if len(self.stamps) != len(stamped) or any(len(p) != 1 for p in self.places):
+            raise RuntimeError(f"{type(message).__name__}: the sentinels are not each in one place of its bytes")
+        self.places = [p[0] for p in self.places]
+        self.data = bytearray(data)
+
+    def write(self, sec: int, nanosec: int, values=()) -> bytes:
+        data = self.data
+        stamp = struct.pack("<iI", sec, nanosec)
+        for at in self.stamps:
+            data[at:at + 8] = stamp
+        for at, value in zip(self.places, values):
+            struct.pack_into("<d", data, at, value)
+        return bytes(data)
 
 
 def stamp_of(seconds: float) -> tuple[int, int]:
@@ -59,11 +105,21 @@ class StandardViews:
         # Sent once and kept for late joiners by DDS itself (never through the in-process bus, which keeps none).
         self.description = node.create_publisher(String, ROBOT_DESCRIPTION, DESCRIPTION_QOS)
         self.description.publish(String(data=robot_urdf(sim_cfg)))
-        self.joint_msg = JointState(name=self.motors)
-        self.odom_msg = Odometry(child_frame_id=BASE)
-        self.odom_msg.header.frame_id = ODOM_FRAME
-        self.task, self.active = task, None
-        self.marker_bytes, self.stamp_offsets = bytearray(), []
+        n = len(self.motors)
+
+        def joints(s):
+            js.position, js.velocity, js.effort = ([next(s) for _ in range(n)] for _ in range(3))
+        js = JointState(name=self.motors)
+        self.joint_states = Patched(js, joints, 3 * n)
+
+        def pose(s):
+            od.pose.pose.position.x, od.pose.pose.position.y = next(s), next(s)
+            od.pose.pose.orientation.z, od.pose.pose.orientation.w = next(s), next(s)
+            od.twist.twist.linear.x, od.twist.twist.linear.y, od.twist.twist.angular.z = next(s), next(s), next(s)
+        od = Odometry(child_frame_id=BASE)
+        od.header.frame_id = ODOM_FRAME
+        self.odom = Patched(od, pose, 7)
+        self.task, self.active, self.markers = task, None, None
 
     def configure(self, task) -> None:
         """A changed task (the reach radius): the markers are drawn again."""
@@ -71,43 +127,17 @@ class StandardViews:
 
     def publish(self, obs, active_goal: int) -> None:
         sec, nanosec = stamp_of(obs.time)
-        js = self.joint_msg
-        js.header.stamp = t = Time(sec=sec, nanosec=nanosec)
-        js.position, js.velocity, js.effort = obs.joints
-        self._joint_states(serialize_message(js))
-        od = self.odom_msg
-        od.header.stamp = t
-        x, y, yaw = (float(v) for v in obs.pose)
-        vx, vy, wz = (float(v) for v in obs.velocity)
-        od.pose.pose.position = Point(x=x, y=y, z=0.0)
-        od.pose.pose.orientation = Quaternion(z=math.sin(yaw / 2), w=math.cos(yaw / 2))
-        c, s = math.cos(yaw), math.sin(yaw)
-        od.twist.twist.linear = Vector3(x=c * vx + s * vy, y=-s * vx + c * vy, z=0.0)    # world -> base_link
-        od.twist.twist.angular = Vector3(z=wz)
-        self._odom(serialize_message(od))
+        positions, velocities, efforts = obs.joints
+        self._joint_states(self.joint_states.write(sec, nanosec, (*positions, *velocities, *efforts)))
+        x, y, yaw = obs.pose.tolist()
+        vx, vy, wz = obs.velocity.tolist()
+        c, s = math.cos(yaw), math.sin(yaw)         # the twist from the world's frame into base_link
+        self._odom(self.odom.write(sec, nanosec, (x, y, math.sin(yaw / 2), math.cos(yaw / 2),
+                                                  c * vx + s * vy, -s * vx + c * vy, wz)))
         if active_goal != self.active:
-            self._draw(active_goal)
-        data = self.marker_bytes
-        stamp = struct.pack("<iI", sec, nanosec)
-        for at in self.stamp_offsets:
-            data[at:at + 8] = stamp
-        self._markers(bytes(data))
-
-    def _draw(self, active_goal: int) -> None:
-        """Serialize the markers for this active goal, their stamps a sentinel whose places are then noted."""
-        self.active = active_goal
-        markers = marker_list(self.sim_cfg, self.task, active_goal)
-        sentinel = Time(sec=0x5EC0DE01, nanosec=0x0DE0DE02)
-        for m in markers:
-            m.header.stamp = sentinel
-        data = serialize_message(MarkerArray(markers=markers))
-        offsets, at = [], data.find(_SENTINEL)
-        while at >= 0:
-            offsets.append(at)
-            at = data.find(_SENTINEL, at + 1)
-        if len(offsets) != len(markers):
-            raise RuntimeError(f"found {len(offsets)} marker stamps in the serialized array of {len(markers)}")
-        self.marker_bytes, self.stamp_offsets = bytearray(data), offsets
+            self.active = active_goal
+            self.markers = Patched(MarkerArray(markers=marker_list(self.sim_cfg, self.task, active_goal)))
+        self._markers(self.markers.write(sec, nanosec))
 
 
 def marker_list(sim_cfg, task, active_goal: int) -> list[Marker]:
