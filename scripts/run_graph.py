@@ -3,8 +3,8 @@
 
 With no argument it runs the paper's framework (paradigm p, config/paper.yaml) once, each node in its own process,
 in lock-step, and tells you where the results are. The run directory holds config.yaml (the complete parameters
-the nodes were started with), bag/ (every topic, rosbag2 + MCAP), trajectory.csv, q_tables.json, summary.json,
-trace.png and logs/ (one log per node).
+the nodes were started with), bag/ (every topic, rosbag2 + MCAP), scene.mcap (the 3D scene for Foxglove),
+trajectory.csv, q_tables.json, summary.json, trace.png and logs/ (one log per node).
 
 Exit status: 0 done, 1 the graph failed (a node died, discovery timed out), 2 bad configuration, 130 interrupted.
 """
