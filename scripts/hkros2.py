@@ -87,29 +87,33 @@ class Cli:
     def topics(self) -> set[str]:
         return {name for name, _ in self.node.get_topic_names_and_types()}
 
-    def wait_for_graph(self, what: str = "nodes") -> None:
-        """Spin until the graph's nodes (or topics) are discovered: all that the run names, or, with no run to
-        say, until the list stops changing; warn on the timeout (under load discovery can take seconds)."""
-        look = self.nodes if what == "nodes" else self.topics
-        expected = self.expected.get(what, set())
+    def wait_for_graph(self, *what: str) -> None:
+        """Spin until the graph's nodes and/or topics (``what``; default the nodes) are discovered: all that the
+        run names, or, with no run to say, until they stop changing (one settling time for all of them); warn on
+        the timeout (under load discovery can take seconds)."""
+        what = what or ("nodes",)
+        looks = {"nodes": self.nodes, "topics": self.topics}
+        expected = {w: self.expected.get(w, set()) for w in what}
         end = time.monotonic() + self.timeout
-        settle = SETTLE_EXPECTED_S if expected else SETTLE_UNKNOWN_S
+        settle = SETTLE_EXPECTED_S if all(expected.values()) else SETTLE_UNKNOWN_S
         last, since = None, time.monotonic()
         while time.monotonic() < end:
             self.spin(0.01)
-            now = look()
+            now = {w: looks[w]() for w in what}
             if now != last:
                 last, since = now, time.monotonic()
-            if (expected <= now if expected else bool(now)) and time.monotonic() - since >= settle:
+            if all(expected[w] <= now[w] if expected[w] else now[w] for w in what) \
+                    and time.monotonic() - since >= settle:
                 return
-        found = look()
-        if expected and not expected <= found:
-            print(f"warning: {len(expected & found)} of the run's {len(expected)} {what} discovered within "
-                  f"{self.timeout:g} s (missing: {', '.join(sorted(expected - found))}); raise --timeout on a "
-                  f"busy machine", file=sys.stderr)
-        elif not found:
-            print(f"warning: no {what} discovered in ROS domain {self.domain_id} within {self.timeout:g} s",
-                  file=sys.stderr)
+        for w in what:
+            found = looks[w]()
+            if expected[w] and not expected[w] <= found:
+                print(f"warning: {len(expected[w] & found)} of the run's {len(expected[w])} {w} discovered within "
+                      f"{self.timeout:g} s (missing: {', '.join(sorted(expected[w] - found))}); raise --timeout on "
+                      f"a busy machine", file=sys.stderr)
+            elif not found:
+                print(f"warning: no {w} discovered in ROS domain {self.domain_id} within {self.timeout:g} s",
+                      file=sys.stderr)
 
     def spin(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -131,8 +135,7 @@ class Cli:
 
     def node_info(self, full_name: str):
         """What `ros2 node info` prints: the node's subscribers, publishers, service servers and clients."""
-        self.wait_for_graph()
-        self.wait_for_graph("topics")
+        self.wait_for_graph("nodes", "topics")
         if full_name not in self.nodes():
             raise SystemExit(f"Unable to find node '{full_name}'")
         ns, _, name = full_name.rpartition("/")
@@ -154,17 +157,13 @@ class Cli:
         for name, types in sorted(self.node.get_topic_names_and_types()):
             print(f"{name} [{', '.join(types)}]" if show_types else name)
 
-    def topic_type(self, topic: str) -> str:
-        self.wait_for_graph("topics")
+    def topic_info(self, topic: str):
+        # The counts need every endpoint: wait for the nodes too (their names arrive after their endpoints).
+        self.wait_for_graph("nodes", "topics")
         types = dict(self.node.get_topic_names_and_types()).get(topic)
         if not types:
             raise SystemExit(f"Unknown topic '{topic}'")
-        return types[0]
-
-    def topic_info(self, topic: str):
-        # The counts need every endpoint: wait for the nodes too (their names arrive after their endpoints).
-        self.wait_for_graph("nodes")
-        kind = self.topic_type(topic)
+        kind = types[0]
         pubs, subs = self.node.count_publishers(topic), self.node.count_subscribers(topic)
         print(f"Type: {kind}")
         print(f"Publisher count: {pubs}")
