@@ -117,7 +117,12 @@ def test_a_hung_node_stops_the_run_with_a_clear_error(tmp_path):
             os.kill(info["pids"]["hk_h1"], signal.SIGCONT)
     assert code == 1 and took < 3 + 6
     err = proc.stderr.read()
-    assert "no progress for 3 s" in err and "(from hk_h1)" in err and "last step per topic: " in err, err
+    assert "no progress for 3 s" in err and "last step per topic: " in err, err
+    # It names H1, or, when H1 was stopped between its deliveries of one message (the recorder has it, hk_post
+    # not), hk_post's output of the step H1 last sent.
+    at = int(err.split("no progress for 3 s at step ")[1].split(":")[0])
+    assert "(from hk_h1)" in err or (f"motor_commands of step {at} (from hk_post)" in err
+                                     and f"motors_c {at}," in err), err
     assert (tmp_path / "summary.json").exists()
 
 

@@ -33,7 +33,7 @@ from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
-from hk_common.topics import STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK, topic_table
+from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK, topic_table
 from hk_sim.config import SimNodeParams
 from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
@@ -410,7 +410,7 @@ class Supervisor:
     def stall_message(self, steps: dict[str, int], progress: int) -> str:
         """What a lock-step run that stopped advancing waits for: the topics furthest behind, the nodes that
         publish them, the last step of every topic, and the messages the nodes refused (a wrong step, say)."""
-        topics = sorted(self.published)
+        topics = sorted(self.published - {ROBOT_DESCRIPTION})      # (one message, no step)
         behind = recorded_through(steps, self.published)
         waiting = [f"{t} of step {behind + 1} (from {', '.join(self.publishers_of.get(t, ['?']))})"
                    for t in sorted(self.published - PERIODIC) if steps.get(t, -1) == behind]
