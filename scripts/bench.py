@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The project's benchmark: measures side by side in one run and prints a table; writes JSON too.
 
-    python scripts/bench.py [--steps N] [--repeats R] [--json FILE] [--only NAME ...]
+    .venv/bin/python scripts/bench.py [--steps N] [--repeats R] [--json FILE] [--only NAME ...]
 
 Each figure is the median of R repeats, every repeat measured in the same process one after another, so ratios
 compare like with like on a shared, noisy machine. It is not a test: it asserts nothing and prints targets beside
@@ -70,7 +70,7 @@ class _BulletLog:
         return logged
 
 
-SIM_MODULES = ("hk_sim.world", "hk_sim.bodies", "hk_sim.contact")
+SIM_MODULES = ("hk_sim.world", "hk_sim.bullet")      # the bodies call bullet.p
 
 
 def bullet_calls(sim: Simulator, cmds) -> list:
@@ -478,7 +478,7 @@ def viewer(args) -> dict:
     same graph without it, in both modes. The rate is taken from the bag's pose times over the same steps in each
     run (from step 300, after the client has subscribed, to the end), so the start-up does not count. Beside them,
     one process per node, the graph with a bare process that only subscribes to every topic as the viewer does on
-    its own (python -m hk_view.node): what any reader process more costs the graph.
+    its own (.venv/bin/python -m hk_view.node): what any reader process more costs the graph.
     ``--graph-rounds`` rounds, each measuring the three once, in an order that turns with the round; median
     [min, max] of the ratios."""
     import subprocess

@@ -7,7 +7,7 @@ runner's whole work of a step (physics, H1, pre/post-processing, H2). So a run o
 through rclpy costs on top of the batch runner, and bench.py sets the project's graph beside it. Composed, the
 nodes hand their messages over in-process as the project's container does (hk_common.intra).
 
-    python scripts/floor_graph.py --steps N --out DIR [--composed] [--no-recorder]
+    .venv/bin/python scripts/floor_graph.py --steps N --out DIR [--composed] [--no-recorder]
 
 DIR/floor.json: steps per second, and the time a step of the batch runner's work took inside the graph (to set
 beside the same work in a process of its own). --no-recorder leaves the recorder out: what it costs.
@@ -51,8 +51,8 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
     from hk_common.intra import raw_publish, raw_subscription
     from hk_common.node import LOCKSTEP_QOS
     from hk_common.topics import topic_table
-    from hk_sim.robot import WHEEL_NAMES
-    layouts = topic_table(WHEEL_NAMES)
+    from hk_sim.bodies.nimm4 import Nimm4
+    layouts = topic_table(Nimm4.MOTORS)
 
     class Recorder(Node):
         def __init__(self):

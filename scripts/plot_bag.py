@@ -4,7 +4,7 @@ the factors b and the active goal; with ``--scene-at T`` also scene.png, the vie
 (docs/foxglove_layout.json) at simulated time T drawn with matplotlib from the run's scene messages (scene.mcap,
 beside the bag): the arena from above, beside x^R, b and the goals over the minute before.
 
-    python scripts/plot_bag.py RUN_DIR/bag [--config RUN_DIR/config.yaml] [--out DIR] [--scene-at T]
+    .venv/bin/python scripts/plot_bag.py RUN_DIR/bag [--config RUN_DIR/config.yaml] [--out DIR] [--scene-at T]
 
 The arena is drawn from the config (default: config.yaml next to the bag; the paper's arena without one).
 """
@@ -21,7 +21,6 @@ from hk_bringup.params import load_experiment
 from hk_bringup.recorder import SCENE_FILE
 from hk_common.config import ConfigError
 from hk_common.schedule import Schedule
-from hk_common.topics import topic_table
 from hk_sim.trace import plot_traces, plt
 from hk_view.picture import draw_scene, scene_at
 
@@ -59,7 +58,7 @@ def main(argv=None) -> int:
     config = args.config or (args.bag.parent / "config.yaml")
     try:
         cfg = load_experiment(config if config.exists() else None)
-        layouts = topic_table(cfg.motors)
+        layouts = cfg.topics
         arrays, _ = read_arrays(args.bag, layouts)
     except (BagError, ConfigError) as err:
         print(f"error: {err}", file=sys.stderr)

@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.topics import topic_table
-from hk_sim.robot import WHEEL_NAMES
+from hk_sim.bodies.nimm4 import Nimm4
 
 ROOT = Path(__file__).resolve().parents[1]
-TOPICS = topic_table(WHEEL_NAMES)          # the layouts of the paper's robot
+TOPICS = topic_table(Nimm4.MOTORS)          # the layouts of the paper's robot
 
 
 def start_graph(run_dir: Path, *args: str) -> subprocess.Popen:

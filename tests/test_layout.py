@@ -63,3 +63,17 @@ def test_the_paper_trajectories_keep_their_sha256(seed):
     new = trace_columns(run.cfg.motors)
     rows = np.ascontiguousarray(rows[:, [new.index(name) for name in COLUMNS_BEFORE]])
     assert hashlib.sha256(rows.tobytes()).hexdigest() == BEFORE[seed]
+
+
+# sha256 of the hexapod's first 3000 steps (47 columns) of config/hexapod.yaml, seed 1: taken before the bodies
+# moved into hk_sim/bodies/ (one module each, their own parameters), which kept every bit.
+HEXAPOD_BEFORE = "d4754038bfcdc1fc456f598366942a92b7de027ffc06d64d1c14b3c235368049"
+
+
+@pytest.mark.timeout(300)
+def test_the_hexapod_trajectory_keeps_its_sha256():
+    run = Run(load_experiment(ROOT / "config" / "hexapod.yaml", seed=1))
+    rows = np.array([run.step() for _ in range(3000)], dtype=float)
+    run.close()
+    assert rows.shape == (3000, 47)
+    assert hashlib.sha256(rows.tobytes()).hexdigest() == HEXAPOD_BEFORE

@@ -178,8 +178,7 @@ def read_arrays(directory: Path, layouts: dict[str, tuple], recover: bool = Fals
 def run_layouts(bag_dir: Path, config: Path | None = None) -> dict[str, tuple]:
     """The topic layouts of the run a bag belongs to: from its parameters file (``config``, or the run's
     config.yaml beside the bag; the defaults if there is none). ConfigError if that file is bad."""
-    from hk_common.topics import topic_table
 
     from .params import load_experiment
     config = config or Path(bag_dir).parent / "config.yaml"
-    return topic_table(load_experiment(config if config.exists() else None).motors)
+    return load_experiment(config if config.exists() else None).topics

@@ -1,7 +1,7 @@
 """A composed graph: several nodes in one process on one executor (what ``run_graph.py --composed`` starts),
 with intra-process delivery between them (hk_common.intra) and the run's recorder among them.
 
-    python -m hk_bringup.container SPEC.json
+    .venv/bin/python -m hk_bringup.container SPEC.json
 
 SPEC.json is ``{"nodes": [{"module": "hk_sim.node", "cli_args": ["--ros-args", ...]}, ...], "recorder":
 {"namespace": "/hk", "bag": "runs/x/bag", "config": "runs/x/config.yaml"}, "viewer": {"cli_args": [...]}}``: the
@@ -22,7 +22,6 @@ from rclpy.node import Node
 
 from hk_common import intra
 from hk_common.spin import spin_nodes
-from hk_common.topics import topic_table
 from hk_view.scene import SceneBuilder
 
 from .node_runner import TargetError, load_target
@@ -43,7 +42,7 @@ class RecorderNode(Node):
         super().__init__(RECORDER, namespace=namespace)
         self.task: list[float] = []
         cfg = load_experiment(config)
-        self.topics = topic_table(cfg.motors)
+        self.topics = cfg.topics
         self.recorder = Recorder(self, Path(bag), self.topics, self.on_message, cfg.sim.control_dt,
                                  SceneBuilder(cfg.sim, cfg.task), tap)
         self.diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)

@@ -3,14 +3,18 @@
 
     /**:                     {ros__parameters: {seed: 1, goals: [...], test_defect_end: 1960.0, ...}}
                                                          # every node: the seed and the task (TaskConfig)
-    /**/hk_sim:              {ros__parameters: {defect_time: 1300.0, ...}}   # SimConfig, SimNodeParams
+    /**/hk_sim:              {ros__parameters: {defect_time: 1300.0, ...}}   # SimConfig with the body's
+                                                                    # Params (robot: nimm4 | ...), SimNodeParams
     /**/hk_h1:               {ros__parameters: {eps: 0.1, ...}}    # HomeokineticConfig, or with
-                                                                    # controller: sox | dep that one's config
+                                                                    # controller: NAME (hk_h1.controllers)
+                                                                    # that one's config
     /**/hk_pre, /**/hk_post: {ros__parameters: {...}}              # PrePostConfig
     /**/hk_h2:               {ros__parameters: {paradigm: p, ...}} # H2Config, H2NodeParams
 
 Every key is declared once, with param(): in a core's configuration or in a node's parameters class (NodeParams
-and its subclasses); a key that no node reads is an error naming the file, the node and the key.
+and its subclasses); a key that no node reads is an error naming the file, the node and the key. Under hk_sim, the
+keys of another body than the one the run simulates are let pass, as its node lets them (it does not declare
+them): a run directory's config.yaml from before the bodies had parameters of their own still reads.
 """
 from __future__ import annotations
 
@@ -21,19 +25,20 @@ from pathlib import Path
 
 import yaml
 
-from hk_common.config import ConfigError, as_dict, build
+from hk_common.config import ConfigError, as_dict, build, resolved
 from hk_common.files import write_atomic
 from hk_common.inputs import load_yaml_file
 from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.task import TaskConfig
+from hk_common.topics import topic_table
 from hk_h1.controllers import H1NodeParams, controller_class
 from hk_h1.homeokinetic import HomeokineticConfig
 from hk_h2.config import H2Config, H2NodeParams
 from hk_h2.policy import SHIPPED_POLICY, LinearPolicy
 from hk_h2.qlearning import QTableError, load_tables
 from hk_prepost.config import PrePostConfig
-from hk_sim.config import SimConfig, SimNodeParams
+from hk_sim.config import SimConfig, SimNodeParams, all_sim_keys
 
 # Section (node name) -> the core configuration it holds (hk_h1: of the default controller, or of the one
 # its 'controller' key names), and the node's own parameters.
@@ -68,6 +73,11 @@ class ExperimentConfig:
     def motors(self) -> tuple[str, ...]:
         """The robot's motor names, as the simulated body defines them."""
         return self.sim.motors
+
+    @property
+    def topics(self) -> dict[str, tuple[str, ...]]:
+        """The topics' layouts for this run: its body's motors, its H1's internals on h1_state."""
+        return topic_table(self.motors, controller_class(self.h1_controller).internal_names(self.motors))
 
     @property
     def steps(self) -> int:
@@ -150,9 +160,12 @@ def parse_params(doc, where: str) -> tuple[dict, dict[str, dict]]:
                   for name, values in sections.items()}
 
 
-def _core_class(name: str, values: Mapping):
-    """Section ``name``'s core configuration class (for hk_h1, of the controller its values name)."""
-    return controller_class(values.get("controller", "homeokinetic")).Config if name == "hk_h1" else SECTIONS[name]
+def _core_class(name: str, values: Mapping, where: str = "config"):
+    """Section ``name``'s core configuration class (for hk_h1, of the controller its values name; for hk_sim, with
+    the parameters of the body its values name)."""
+    if name == "hk_h1":
+        return controller_class(values.get("controller", "homeokinetic")).Config
+    return resolved(SECTIONS[name], values, f"{where}: node {name}", strict=True)
 
 
 def _known_keys(name: str, values: Mapping) -> set[str]:
@@ -161,8 +174,9 @@ def _known_keys(name: str, values: Mapping) -> set[str]:
         cls = _core_class(name, values)
     except ConfigError:
         cls = SECTIONS[name]                        # load_experiment names the bad controller
-    return {f.name for f in dataclasses.fields(cls)} | {f.name for f in dataclasses.fields(NODE_PARAMS[name])} \
+    keys = {f.name for f in dataclasses.fields(cls)} | {f.name for f in dataclasses.fields(NODE_PARAMS[name])} \
         | ROS_KEYS
+    return keys | all_sim_keys() if name == "hk_sim" else keys
 
 
 def _flatten(params: Mapping, prefix: str = "") -> dict:
@@ -195,7 +209,10 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
             values.pop(key)
         params[name] = build(NODE_PARAMS[name], node_only, f"{where}: node {name}", strict=True)
         node_params[name] = {k: v for k, v in node_only.items() if k not in HELD}
-        configs[name] = build(_core_class(name, node_only), values, f"{where}: node {name}", strict=True)
+        cls = _core_class(name, {**node_only, **values}, where)
+        if name == "hk_sim":              # another body's keys: let pass, as the node does
+            values = {k: v for k, v in values.items() if k in {f.name for f in dataclasses.fields(cls)}}
+        configs[name] = build(cls, values, f"{where}: node {name}", strict=True)
     if configs["hk_pre"] != configs["hk_post"]:
         raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration")
     seeds = {params[n].seed for n in SECTIONS}

@@ -33,7 +33,7 @@ from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
-from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK, topic_table
+from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK
 from hk_sim.config import SimNodeParams
 from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
@@ -116,7 +116,7 @@ class Supervisor:
             raise ConfigError(f"{graph}: --composed needs Python modules, not executables")
         self.composed, self.stepping, self.realtime_factor = composed, stepping, realtime_factor
         self.domain_id, self.discovery_timeout = domain_id, discovery_timeout
-        self.topics = topic_table(cfg.motors)
+        self.topics = cfg.topics
         self.wait_for = wait_for        # (topic pattern, outside subscribers) pairs to wait for before the start
         for pattern, _ in wait_for:
             if not any(fnmatch.fnmatchcase(t, pattern) for t in self.topics):
@@ -205,7 +205,7 @@ class Supervisor:
             if self.viewer is not None:
                 robot = self.cfg.sim.robot
                 layout = "docs/foxglove_layout.json" if robot == "nimm4" else \
-                    f"python -m hk_view.layout --robot {robot} FILE"
+                    f".venv/bin/python -m hk_view.layout --robot {robot} FILE"
                 self.progress(f"live view: in Foxglove, Open connection > Foxglove WebSocket > "
                               f"ws://{self.viewer[0]}:{self.viewer[1]} (layout: {layout})")
             complete = self.watch(executor, t0)

@@ -142,8 +142,12 @@ def coerce(spec: FieldSpec, value, where: str = "config", strict: bool = False):
 
 
 def build(cls, mapping: Mapping | None = None, where: str = "config", strict: bool = False):
-    """Make a validated ``cls`` from a mapping; unknown keys, wrong types and bad values raise ConfigError."""
+    """Make a validated ``cls`` from a mapping; unknown keys, wrong types and bad values raise ConfigError.
+
+    A class whose fields depend on one of its values (its ``DISCRIMINATOR`` key; hk_sim's SimConfig: the body)
+    says through ``resolve(mapping)`` which class holds them."""
     mapping = dict(mapping or {})
+    cls = resolved(cls, mapping, where, strict)
     by_name = {s.name: s for s in specs(cls)}
     unknown = sorted(set(mapping) - set(by_name))
     if unknown:
@@ -158,6 +162,19 @@ def build(cls, mapping: Mapping | None = None, where: str = "config", strict: bo
         except ConfigError as err:
             raise ConfigError(f"{where}: {err}") from None
     return cfg
+
+
+def resolved(cls, mapping: Mapping, where: str = "config", strict: bool = False):
+    """``cls``, or for a class with a DISCRIMINATOR the class its value in ``mapping`` chooses."""
+    key = getattr(cls, "DISCRIMINATOR", None)
+    if key is None:
+        return cls
+    spec = next(s for s in specs(cls) if s.name == key)
+    values = {key: coerce(spec, mapping[key], where, strict)} if key in mapping else {}
+    try:
+        return cls.resolve(values)
+    except ConfigError as err:
+        raise ConfigError(f"{where}: {err}") from None
 
 
 def updated(cfg, changes: Mapping, where: str = "config"):

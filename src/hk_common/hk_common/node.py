@@ -16,7 +16,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Float64MultiArray, Header
 
 from . import cdr, intra
-from .config import ConfigError, FieldSpec, build, specs, updated
+from .config import ConfigError, FieldSpec, build, resolved, specs, updated
 from .node_params import NodeParams
 from .task import TaskConfig
 from .topics import BadMessage, check, label, topic_table
@@ -128,22 +128,33 @@ class HkNode(Node):
         self.create_timer(0.25, self._check_graph, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _declare_section(self, cls):
-        """Declare the fields of configuration class ``cls`` and return its validated instance."""
+        """Declare the fields of configuration class ``cls`` and return its validated instance. A class with a
+        DISCRIMINATOR (hk_common.config.resolved) has that key declared first: its value says which fields follow."""
         values = {}
-        for spec in specs(cls):
-            read_only = spec.read_only or spec.name in self._fixed
-            default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
-            try:
-                values[spec.name] = _value(self.declare_parameter(spec.name, default, descriptor(spec, read_only)))
-            except InvalidParameterTypeException:
-                # rclpy types an empty list default as bytes, which an override of another type contradicts:
-                # declare the type alone, and the override sets the value.
-                kind = Parameter.Type(_TYPES[_kind(spec)])
-                values[spec.name] = _value(self.declare_parameter(spec.name, kind, descriptor(spec, read_only)))
+        where = f"node {self.get_name()}"
         try:
-            return build(cls, values, f"node {self.get_name()}")
+            key = getattr(cls, "DISCRIMINATOR", None)
+            if key is not None:
+                values[key] = self._declare(next(s for s in specs(cls) if s.name == key))
+                cls = resolved(cls, values, where)
+            for spec in specs(cls):
+                if spec.name not in values:
+                    values[spec.name] = self._declare(spec)
+            return build(cls, values, where)
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
+
+    def _declare(self, spec):
+        """Declare one parameter from its configuration field; its value."""
+        read_only = spec.read_only or spec.name in self._fixed
+        default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
+        try:
+            return _value(self.declare_parameter(spec.name, default, descriptor(spec, read_only)))
+        except InvalidParameterTypeException:
+            # rclpy types an empty list default as bytes, which an override of another type contradicts:
+            # declare the type alone, and the override sets the value.
+            kind = Parameter.Type(_TYPES[_kind(spec)])
+            return _value(self.declare_parameter(spec.name, kind, descriptor(spec, read_only)))
 
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
         grouped: dict[str, dict] = {}

@@ -28,9 +28,17 @@ TASK = ("step", "active_goal", "reached_normal", "reached_defect", "reached_othe
 H2_STATUS = ("step", "state", "action", "reward", "phase", "learning_rate", "exploration")
 
 
-def topic_table(motors: Sequence[str]) -> dict[str, tuple[str, ...]]:
-    """Each topic's entries for a robot with these motors, in order (one sensor per motor)."""
+def h1_state_layout(internals: Sequence[str]) -> tuple[str, ...]:
+    """h1_state's entries: the step, then what H1's controller shows of itself (its ``internal_names``)."""
+    return ("step", *internals)
+
+
+def topic_table(motors: Sequence[str], h1_internals: Sequence[str] | None = None) -> dict[str, tuple[str, ...]]:
+    """Each topic's entries for a robot with these motors, in order (one sensor per motor), and an H1 that shows
+    ``h1_internals`` (by default the homeokinetic controller's: E and the diagonals of C and A)."""
     m = tuple(motors)
+    if h1_internals is None:
+        h1_internals = ("E",) + tuple(f"C_{w}" for w in m) + tuple(f"A_{w}" for w in m)
     return {
         "wheel_velocities": ("step",) + m,                              # x^R, sim -> pre, h2
         "pose": POSE,                                                   # sim -> h2
@@ -40,7 +48,7 @@ def topic_table(motors: Sequence[str]) -> dict[str, tuple[str, ...]]:
         "motor_commands": ("step",) + m,                                # y^R, post (or h2 in paradigm m) -> sim
         "b": ("step",) + tuple(f"b_{w}" for w in m),                    # b, h2 -> pre, post
         "h2_status": H2_STATUS,
-        "h1_state": ("step", "E") + tuple(f"C_{w}" for w in m) + tuple(f"A_{w}" for w in m),
+        "h1_state": h1_state_layout(h1_internals),
     }
 
 

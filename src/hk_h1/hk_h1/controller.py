@@ -2,12 +2,14 @@
 
 It is made with its sensor and motor counts, a seeded generator and a configuration; it knows nothing about
 robots, goals or ROS. The pre-/post-processing framework and every node wrap controllers through this interface.
+A controller also says what it shows of itself (after LpzRobots' Inspectable): ``internal_names`` names the values
+``internals`` returns, which the H1 node publishes on h1_state with those names as the layout.
 """
 from __future__ import annotations
 
 import json
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +45,17 @@ class Controller(ABC):
 
     @abstractmethod
     def state(self) -> dict[str, np.ndarray | float]:
-        """Internal quantities (matrices, errors, ...) as copies, for logging and plots."""
+        """Internal quantities (matrices, errors, ...) as copies, for h1_state.json at the end of a run."""
+
+    @classmethod
+    @abstractmethod
+    def internal_names(cls, motors: Sequence[str]) -> tuple[str, ...]:
+        """The names of what ``internals`` returns, for a robot with these motor names (h1_state's layout after
+        its step)."""
+
+    @abstractmethod
+    def internals(self) -> list[float]:
+        """The values it shows while it runs, in ``internal_names`` order."""
 
     # -- parameters by name --------------------------------------------------------------------------------------
     def params(self) -> dict:
@@ -63,6 +75,20 @@ class Controller(ABC):
         if not np.all(np.isfinite(x)):
             raise ValueError(f"{type(self).__name__}: sensor values must be finite, got {x.tolist()}")
         return x
+
+
+class DiagonalInternals:
+    """For a controller with an error E, a controller matrix C and a model matrix A (attributes of those names):
+    it shows E and the diagonals of C and A, one entry per motor."""
+
+    MODEL = "A"             # the model matrix's name
+
+    @classmethod
+    def internal_names(cls, motors: Sequence[str]) -> tuple[str, ...]:
+        return ("E",) + tuple(f"C_{m}" for m in motors) + tuple(f"{cls.MODEL}_{m}" for m in motors)
+
+    def internals(self) -> list[float]:
+        return [float(self.E), *np.diag(self.C), *np.diag(getattr(self, self.MODEL))]
 
 
 def save_state(path: str | Path, controller: Controller) -> None:

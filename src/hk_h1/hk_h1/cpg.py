@@ -6,7 +6,7 @@ walking machines use it, behind the Controller interface (docs/hexapod.md).
 Two neurons without bias: for alpha slightly above 1 their outputs circle with period 2 pi / phi steps and
 amplitude about 2 sqrt((alpha - 1) / alpha^3) (tanh's cubic term, averaged over the circle); o_1 rises while
 o_2 > 0 (o_2 is a quarter period ahead of o_1). Motor i gets ``gain * sign_i * o_{neuron_i}``: the
-default mapping is the hexapod's tripod gait (hk_sim.hexapod's motor order). It has no sensors to learn from:
+default mapping is the hexapod's tripod gait (hk_sim.bodies.hexapod's motor order). It has no sensors to learn from:
 it ignores x.
 """
 from __future__ import annotations
@@ -85,7 +85,12 @@ class Cpg(Controller):
     step_no_learning = step            # nothing to learn
 
     def state(self) -> dict:
-        """The neurons, and for h1_state: no error E, no sensor-to-motor matrix C, no model A (all zero)."""
-        return {"o": self.o.copy(), "W": rotation(self.config.alpha, self.config.phi), "E": 0.0,
-                "C": np.zeros((self.motors, self.sensors)), "A": np.zeros((self.sensors, self.motors)),
-                "t": self.t}
+        return {"o": self.o.copy(), "W": rotation(self.config.alpha, self.config.phi), "t": self.t}
+
+    @classmethod
+    def internal_names(cls, motors) -> tuple[str, ...]:
+        """The two neurons' outputs: what it has (no error, no learned matrix)."""
+        return ("o_0", "o_1")
+
+    def internals(self) -> list[float]:
+        return [float(v) for v in self.o]

@@ -17,7 +17,7 @@ import numpy as np
 
 from hk_common.config import param
 
-from .controller import Controller
+from .controller import Controller, DiagonalInternals
 
 
 @dataclass(frozen=True)
@@ -34,8 +34,9 @@ class DepConfig:
     buffersize: int = param(10, "learning starts after this many steps", lo=1, hi=100000)
 
 
-class Dep(Controller):
+class Dep(DiagonalInternals, Controller):
     Config = DepConfig
+    MODEL = "M"             # it shows E and the diagonals of C and of its model M
     FIXED = ("time_dist", "buffersize")
 
     def __init__(self, sensors: int, motors: int, rng: np.random.Generator, config: DepConfig | None = None):
@@ -89,5 +90,5 @@ class Dep(Controller):
         self.C = cfg.kappa * self.W / (norms + cfg.regularization)
 
     def state(self) -> dict:
-        return {"C": self.C.copy(), "A": self.M.copy(), "W": self.W.copy(), "h": self.h.copy(), "E": self.E,
+        return {"C": self.C.copy(), "M": self.M.copy(), "W": self.W.copy(), "h": self.h.copy(), "E": self.E,
                 "t": self.t}

@@ -18,7 +18,7 @@ import numpy as np
 
 from hk_common.config import ConfigError, param
 
-from .controller import Controller
+from .controller import Controller, DiagonalInternals
 
 
 @dataclass(frozen=True)
@@ -97,7 +97,7 @@ def clipped(m: np.ndarray, c: float) -> np.ndarray:
     return np.minimum(np.maximum(m, -c), c)
 
 
-class Homeokinetic(Controller):
+class Homeokinetic(DiagonalInternals, Controller):
     """Homeokinetic controller; n = m sensors and motors."""
 
     Config = HomeokineticConfig

@@ -2,8 +2,9 @@
 shutdown, in h1_state_out.
 
 The `controller` parameter (fixed at start) picks the core from hk_h1.controllers: the paper's homeokinetic
-controller by default, or sox or dep; the node declares that controller's parameters. h1_state carries the
-controller's error E and the diagonals of its controller matrix C and its model matrix A (DEP: its model M).
+controller by default, or another of hk_h1.controllers; the node declares that controller's parameters.
+h1_state carries what the controller shows of itself (``internals``), named by its ``internal_names`` (the
+homeokinetic controller: its error E and the diagonals of its controller matrix C and model matrix A).
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
 from hk_common.spin import spin_node
+from hk_common.topics import h1_state_layout
 
 from .controller import save_state
 from .controllers import CONTROLLERS, H1NodeParams
@@ -25,6 +27,7 @@ class H1Node(HkNode):
         cls = CONTROLLERS[self.params.controller]
         n = len(self.params.motors)                # one wheel-velocity sensor per motor
         self.controller = cls(n, n, derive_rng(self.params.seed, "h1"), self.config)
+        self.topics["h1_state"] = h1_state_layout(cls.internal_names(self.params.motors))
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
         self.join = make_join(self.params.stepping, 1, self.act)
@@ -38,8 +41,7 @@ class H1Node(HkNode):
         self.pub_motors.send(step, y)
         period = self.params.state_period
         if period > 0 and step % period == 0:
-            state = self.controller.state()
-            self.pub_state.send(step, [state["E"], *np.diag(state["C"]), *np.diag(state["A"])])
+            self.pub_state.send(step, self.controller.internals())
 
     def close(self) -> None:
         if self.params.h1_state_out:

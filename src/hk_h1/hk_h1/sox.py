@@ -18,7 +18,7 @@ import numpy as np
 
 from hk_common.config import param
 
-from .controller import Controller
+from .controller import Controller, DiagonalInternals
 from .homeokinetic import clipped
 
 
@@ -37,7 +37,7 @@ class SoxConfig:
     buffersize: int = param(10, "learning starts after this many steps", lo=1, hi=100000)
 
 
-class Sox(Controller):
+class Sox(DiagonalInternals, Controller):
     Config = SoxConfig
     FIXED = ("init_feedback", "buffersize", "extended_model")
 

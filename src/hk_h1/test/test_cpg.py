@@ -59,8 +59,8 @@ def test_it_ignores_its_sensors_but_checks_them():
     with pytest.raises(ValueError, match="expected 12 sensor values"):
         a.step(np.zeros(4))
     assert a.step_no_learning(np.zeros(12)).shape == (12,)
-    state = a.state()
-    assert state["E"] == 0.0 and not state["C"].any() and state["o"].shape == (2,)
+    assert a.state()["o"].shape == (2,) and set(a.state()) == {"o", "W", "t"}      # nothing it does not have
+    assert a.internals() == list(a.state()["o"]) and Cpg.internal_names(("m",) * 12) == ("o_0", "o_1")
 
 
 def test_a_mapping_that_does_not_fit_the_motors_is_refused_by_name():

@@ -1,9 +1,18 @@
-"""Configuration of the simulated robot and arena (defaults: the authors' experiment)."""
+"""Configuration of the simulated robot and arena (defaults: the authors' experiment). Imports no rclpy and no
+pybullet.
+
+SimConfig holds what every body shares (physics, arena, noise, defect, start); the body that `robot` names adds
+its own parameters (its Params, hk_sim.bodies). A configuration is of the class that joins the two,
+``sim_config_class(robot)``: ``SimConfig(robot="hexapod", servo_torque=12.0)`` and ``build(SimConfig, {...})`` give
+one, so a parameters file keeps the body's keys in the simulator's section beside the others.
+"""
 from __future__ import annotations
 
+import dataclasses
+import functools
 from dataclasses import dataclass
 
-from hk_common.config import ConfigError, param
+from hk_common.config import ConfigError, as_dict, build, param
 from hk_common.node_params import NodeParams
 
 from .bodies import BODIES, body_class
@@ -15,8 +24,8 @@ PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3
 
 @dataclass(frozen=True)
 class SimConfig:
-    robot: str = param("nimm4", "the simulated body: nimm4 (the paper's four wheels) or hexapod (six legs, "
-                       "docs/hexapod.md)", choices=tuple(BODIES), read_only=True)
+    robot: str = param("nimm4", "the simulated body (hk_sim.bodies; nimm4: the paper's)", choices=tuple(BODIES),
+                       read_only=True)
     physics_dt: float = param(0.01, "physics step in s", lo=1e-4, hi=0.1)
     substeps: int = param(10, "physics steps per control step", lo=1, hi=1000)
     arena_size: float = param(32.0, "inner side of the square arena in m", lo=2.0, hi=1000.0)
@@ -30,28 +39,34 @@ class SimConfig:
     start_x: float = param(0.0, "start position x in m")
     start_y: float = param(0.0, "start position y in m")
     start_yaw: float = param(0.0, "start heading in rad (0 = facing +x)", lo=-3.2, hi=3.2)
-    wheel_speed: float = param(15.0, "nimm4: wheel rate in rad/s per unit command", lo=0.0, hi=1000.0, lo_open=True)
-    max_torque: float = param(1.5, "nimm4: torque limit of the wheels' velocity motors in N m", lo=0.0, hi=1000.0,
-                              lo_open=True)
     # Contact friction as LpzRobots sets it (docs/physics.md): mu = roughness_1 * roughness_2 and
-    # slip = slip_1 + slip_2 for each pair; the wheels are rubber, chassis, ground and walls the default substance.
-    wheel_roughness: float = param(3.0, "roughness of the wheels (LpzRobots rubber: 3)", lo=0.0, hi=100.0)
-    wheel_slip: float = param(0.0, "force-dependent slip of the wheels in m/s per N (rubber: 0)", lo=0.0, hi=10.0)
+    # slip = slip_1 + slip_2 for each pair; chassis, ground and walls are the default substance.
     surface_roughness: float = param(0.8, "roughness of chassis, ground and walls (LpzRobots default: 0.8)",
                                      lo=0.0, hi=100.0)
     surface_slip: float = param(0.01, "force-dependent slip of chassis, ground and walls in m/s per N "
                                 "(LpzRobots default: 0.01)", lo=0.0, hi=10.0, lo_open=True)
-    servo_torque: float = param(20.0, "hexapod: torque limit of the joints' servos in N m", lo=0.0, hi=1000.0,
-                                lo_open=True)
-    swing_range: float = param(0.5, "hexapod: swing joint angle in rad at command 1", lo=0.0, hi=1.5,
-                               lo_open=True)
-    lift_range: float = param(0.3, "hexapod: lift joint angle in rad at command 1", lo=0.0, hi=1.5, lo_open=True)
     noise_strength: float = param(0.05, "coloured sensor noise strength sigma (0 = exact)", lo=0.0, hi=10.0)
     noise_tau: float = param(0.1, "noise colour: n += sqrt(tau) sigma U(-1,1) - tau n", lo=0.0, hi=1.0,
                              lo_open=True)
     defect_time: float = param(-1.0, "time in s from which the defect_motor is inverted; negative = never")
-    defect_motor: int = param(1, "index of the motor the defect inverts, command and sensor (nimm4: 0 FL, 1 FR, "
-                              "2 RL, 3 RR; hexapod: 0-5 the swing joints of fl, fr, ml, mr, hl, hr)", lo=0)
+    defect_motor: int = param(1, "index of the motor the defect inverts, command and sensor, in the body's motor "
+                              "order (nimm4: 1 FR; hexapod: 1 the front right leg's swing)", lo=0)
+
+    DISCRIMINATOR = "robot"         # the key that chooses the class (hk_common.config.build)
+
+    def __new__(cls, *args, **kwargs):
+        if cls is SimConfig:
+            cls = sim_config_class(kwargs.get("robot", "nimm4"))
+        return super().__new__(cls)
+
+    @classmethod
+    def resolve(cls, values) -> type:
+        """The class of a configuration with these values: SimConfig joined with the named body's Params."""
+        return sim_config_class(values.get("robot", "nimm4"))
+
+    def __reduce__(self):
+        # The joined classes are made at run time: a copy or a pickle is rebuilt from the values.
+        return _rebuilt, (as_dict(self),)
 
     @property
     def control_dt(self) -> float:
@@ -82,6 +97,8 @@ class SimConfig:
         return body_class(self.robot).MOTORS
 
     def validate(self) -> None:
+        if type(self) is not sim_config_class(self.robot):
+            raise ConfigError(f"'robot' = {self.robot!r} is not the body of a {type(self).__name__}")
         if self.defect_motor >= len(self.motors):
             raise ConfigError(f"'defect_motor' = {self.defect_motor} is no motor of the {self.robot} (0.."
                               f"{len(self.motors) - 1})")
@@ -96,6 +113,27 @@ class SimConfig:
                 raise ConfigError(f"'obstacles': box {i} at ({cx:g}, {cy:g}) reaches outside the arena")
             if abs(self.start_x - cx) < sx / 2 + 0.5 and abs(self.start_y - cy) < sy / 2 + 0.5:
                 raise ConfigError(f"'obstacles': box {i} overlaps the start position")
+
+
+@functools.cache
+def sim_config_class(robot: str) -> type[SimConfig]:
+    """SimConfig with the fields of body ``robot``'s parameters after its own; ConfigError for an unknown body."""
+    params = body_class(robot).Params
+    overlap = {f.name for f in dataclasses.fields(params)} & {f.name for f in dataclasses.fields(SimConfig)}
+    if overlap:
+        raise TypeError(f"body {robot!r}: its parameters {sorted(overlap)} clash with SimConfig's")
+    name = f"{robot.capitalize()}SimConfig"
+    return dataclasses.make_dataclass(name, [], bases=(params, SimConfig), frozen=True,
+                                      namespace={"__module__": __name__, "__qualname__": name})
+
+
+def all_sim_keys() -> set[str]:
+    """Every key a simulator section may hold, for any body."""
+    return {f.name for robot in BODIES for f in dataclasses.fields(sim_config_class(robot))}
+
+
+def _rebuilt(values: dict) -> SimConfig:
+    return build(SimConfig, values)
 
 
 @dataclass(frozen=True)

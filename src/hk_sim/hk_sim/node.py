@@ -14,13 +14,13 @@ from std_srvs.srv import Trigger
 
 from hk_common import intra
 from hk_common.cdr import encode_clock
-from hk_common.config import ConfigError, specs
+from hk_common.config import ConfigError
 from hk_common.node import LOCKSTEP_QOS, HkNode
 from hk_common.seeding import derive_seed
 from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
 
-from .config import SimConfig, SimNodeParams
+from .config import SimConfig, SimNodeParams, all_sim_keys
 from .views import StandardViews
 from .world import CommandError, Simulator
 
@@ -29,7 +29,7 @@ RUNTIME_KEYS = {"defect_time"}
 
 class SimNode(HkNode):
     def __init__(self, **kwargs):
-        fixed = [s.name for s in specs(SimConfig) if s.name not in RUNTIME_KEYS]
+        fixed = sorted(all_sim_keys() - RUNTIME_KEYS)
         super().__init__("hk_sim", SimConfig, SimNodeParams, task=True, fixed=fixed, **kwargs)
         try:
             self.task.check_inside(self.config.arena_size / 2)

@@ -7,13 +7,15 @@ import numpy as np
 import pytest
 
 from hk_common.config import build
-from hk_sim import contact
+from hk_sim import bullet
+from hk_sim.bodies.nimm4 import Nimm4
+from hk_sim.bodies.wheels import _merged, friction_directions, solve_wheel
 from hk_sim.bullet import p
 from hk_sim.config import SimConfig
-from hk_sim.contact import WHEEL_INERTIA, _merged, friction_directions, solve_wheel
 from hk_sim.world import Simulator
 
 DT, K, TMAX = 0.01, 0.01, 1.5
+WHEEL_INERTIA = Nimm4.WHEEL_INERTIA
 R = 1.0 / 6.0           # a floor contact: the contact point moves backwards at r per rad/s of forward spin
 
 
@@ -31,7 +33,7 @@ def test_friction_directions_are_orthonormal_and_tangent(n):
 
 def test_motor_holds_its_target_while_the_torque_suffices():
     # The wheel spins 0.1 rad/s below its target, the contact point slips 0.01 m/s forwards.
-    f1, f2, torque = solve_wheel(0.0, 0.01, 0.0, -R, 0.1, K, cap=100.0, max_torque=TMAX, dt=DT)
+    f1, f2, torque = solve_wheel(0.0, 0.01, 0.0, -R, 0.1, K, cap=100.0, max_torque=TMAX, dt=DT, inertia=WHEEL_INERTIA)
     slip_after = 0.01 - 0.1 * R                        # the contact point's velocity once the wheel is at target
     assert f1 == 0.0 and f2 == pytest.approx(-slip_after / K)
     assert torque == pytest.approx(WHEEL_INERTIA * 0.1 / DT - f2 * -R)
@@ -40,7 +42,7 @@ def test_motor_holds_its_target_while_the_torque_suffices():
 
 def test_motor_at_its_limit_leaves_the_rest_of_the_rate_to_the_contact():
     # A large rate error: the motor gives exactly its limit, and spin and friction settle consistently.
-    f1, f2, torque = solve_wheel(0.0, 0.0, 0.0, -R, 10.0, K, cap=100.0, max_torque=TMAX, dt=DT)
+    f1, f2, torque = solve_wheel(0.0, 0.0, 0.0, -R, 10.0, K, cap=100.0, max_torque=TMAX, dt=DT, inertia=WHEEL_INERTIA)
     assert torque == TMAX
     dq = f2 * K / R                                    # from F = -(v + dq g) / k with v = 0, g = -R
     assert WHEEL_INERTIA * dq / DT == pytest.approx(TMAX + f2 * -R)
@@ -48,7 +50,7 @@ def test_motor_at_its_limit_leaves_the_rest_of_the_rate_to_the_contact():
 
 
 def test_friction_is_capped_per_direction_and_then_the_spin_runs_free():
-    f1, f2, torque = solve_wheel(0.5, 0.0, 0.0, -R, 10.0, K, cap=2.0, max_torque=TMAX, dt=DT)
+    f1, f2, torque = solve_wheel(0.5, 0.0, 0.0, -R, 10.0, K, cap=2.0, max_torque=TMAX, dt=DT, inertia=WHEEL_INERTIA)
     assert f1 == -2.0 and f2 == 2.0 and torque == TMAX         # both components at their cap (a box, not a cone)
     assert math.hypot(f1, f2) > 2.0
 
@@ -91,7 +93,8 @@ def _forces_by_forward_kinematics(sim):
         if link >= 0:
             g = np.cross(axle, d)
             f1, f2, _ = solve_wheel(u @ t1, u @ t2, g @ t1, g @ t2, contacts.targets[link] - rates[link],
-                                    contacts.wheel.slip, contacts.wheel.mu * fn, contacts.max_torque, contacts.dt)
+                                    contacts.wheel.slip, contacts.wheel.mu * fn, contacts.max_torque, contacts.dt,
+                                    contacts.inertia)
         else:
             cap = contacts.body.mu * fn
             f1, f2 = (float(np.clip(-(u @ t) / contacts.body.slip, -cap, cap)) for t in (t1, t2))
@@ -112,10 +115,10 @@ def test_the_forces_equal_those_from_bullets_forward_kinematics_on_the_floor_and
         for _ in range(40):                              # on the floor, then into the wall at an angle
             sim.step([0.6, 0.6, 0.6, 0.6])
             want = _forces_by_forward_kinematics(sim)
-            monkeypatch.setattr(contact.p, "applyExternalForce", spy)
+            monkeypatch.setattr(bullet.p, "applyExternalForce", spy)
             applied.clear()
             sim.body.contacts.apply()
-            monkeypatch.setattr(contact.p, "applyExternalForce", real)
+            monkeypatch.setattr(bullet.p, "applyExternalForce", real)
             assert [link for link, _ in applied] == [link for link, _ in want]
             for (_, got), (_, force) in zip(applied, want):
                 assert np.allclose(got, force, rtol=1e-9, atol=1e-9)

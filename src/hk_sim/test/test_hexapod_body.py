@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 
 from hk_common.config import ConfigError, build
+from hk_sim.bodies.hexapod import JOINT_INDICES, JOINT_NAMES
 from hk_sim.bullet import p
 from hk_sim.config import SimConfig
-from hk_sim.hexapod import JOINT_INDICES, JOINT_NAMES
 from hk_sim.world import CommandError, Simulator
 
 

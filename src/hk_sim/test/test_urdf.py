@@ -3,7 +3,7 @@ after the motors) sit where the simulator's are, turn about the same axes, and i
 import numpy as np
 import pytest
 
-from hk_sim.bodies import body_class
+from hk_sim.bodies import BODIES, body_class
 from hk_sim.bullet import p
 from hk_sim.config import SimConfig
 from hk_sim.urdf import CHASSIS, robot_urdf
@@ -20,7 +20,7 @@ def joints_of(client, body) -> dict[str, dict]:
                             "mass": p.getDynamicsInfo(body, i[0], physicsClientId=client)[0]} for i in infos}
 
 
-@pytest.mark.parametrize("robot", ["nimm4", "hexapod"])
+@pytest.mark.parametrize("robot", sorted(BODIES))
 def test_the_urdf_has_the_simulated_bodys_joints_and_masses(tmp_path, robot):
     cfg = SimConfig(robot=robot)
     path = tmp_path / f"{robot}.urdf"

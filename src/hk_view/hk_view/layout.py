@@ -2,7 +2,7 @@
 classes: the 3D scene following the robot, and plots of x^R, b, y^R, H1's E and C, the goals reached and the
 phase. Imports no rclpy.
 
-    python -m hk_view.layout [FILE] [--namespace /hk] [--robot nimm4|hexapod]   # writes it (default: to stdout)
+    .venv/bin/python -m hk_view.layout [FILE] [--namespace /hk] [--robot BODY]   # writes it (default: to stdout)
 
 The plots name the robot's motors (the Nimm4's by default; `--robot hexapod` for config/hexapod.yaml's runs).
 """
@@ -17,8 +17,8 @@ import foxglove.layouts as fl
 
 from hk_common.schedule import PHASES
 from hk_common.topics import topic_table
-from hk_sim.bodies import BODIES
-from hk_sim.robot import WHEEL_NAMES
+from hk_sim.bodies import BODIES, body_class
+from hk_sim.bodies.nimm4 import Nimm4
 
 from .scene import ROBOT_FRAME, SCHEMAS, WORLD_FRAME
 
@@ -30,7 +30,7 @@ def _plot(title: str, namespace: str, table: dict, entries: list[tuple[str, str]
     return fl.PlotPanel(title=title, config=fl.PlotConfig(paths=paths, show_legend=True))
 
 
-def layout(namespace: str = "/hk", motors=WHEEL_NAMES) -> fl.Layout:
+def layout(namespace: str = "/hk", motors=Nimm4.MOTORS) -> fl.Layout:
     table = topic_table(motors)
     scene = fl.ThreeDeePanel(title="arena", config=fl.ThreeDeeConfig(
         follow_tf=ROBOT_FRAME, fixed_frame=WORLD_FRAME, follow_mode="follow-position",
@@ -64,7 +64,7 @@ def main(argv=None) -> int:
     if not args.namespace.startswith("/"):
         print("error: --namespace must be absolute, such as /hk", file=sys.stderr)
         return 2
-    made = layout(args.namespace.rstrip("/"), BODIES[args.robot].MOTORS)
+    made = layout(args.namespace.rstrip("/"), body_class(args.robot).MOTORS)
     text = json.dumps(json.loads(made.to_json()), indent=1) + "\n"
     if args.file is None:
         sys.stdout.write(text)

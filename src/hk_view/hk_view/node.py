@@ -7,17 +7,16 @@ and ``tf`` carry the 3D scene in Foxglove's schemas (hk_view.scene). The server 
 ``time``), so Foxglove's clock and plots run in simulated seconds.
 
 Off the step's path, as a display is: ``rate`` times a wall-clock second the viewer sends the newest message of
-every topic and updates the scene, so its work does not grow with the graph's pace; a run slower than ``rate``
-steps a second is seen step by step, of a faster one the newest step at each update. Started by run_graph.py it
-is ``fed``: it runs beside the run's recorder (in the supervisor, or in the container), which hands it every
-message it records, so it adds no subscriber to the graph. Started on its own (``python -m hk_view.node``, for any
-graph that keeps the topic contract) it subscribes to a topic while a client subscribes to its channel (to pose
-and task always: the scene is made of them), best effort and keeping only the newest message (so a publisher never
-waits for it: in lock-step a reliable reader that fell behind would hold the whole graph), on a node of its own,
-``<name>_reader``, that no executor spins: each update takes what is new. A client that sends what the protocol
-does not know gets an error status from the server; one that breaks the WebSocket framing is dropped. Neither
-reaches the graph.
-"""
+every topic and updates the scene, so its work does not grow with the graph's pace; a run slower than ``rate`` steps
+a second is seen step by step, of a faster one the newest step at each update. Started by run_graph.py it is
+``fed``: it runs beside the run's recorder (in the supervisor, or in the container), which hands it every message it
+records, so it adds no subscriber to the graph. Started on its own (``.venv/bin/python -m hk_view.node``, for any
+graph that keeps the topic contract) it subscribes to a topic while a client subscribes to its channel (to pose and
+task always: the scene is made of them), best effort and keeping only the newest message (so a publisher never waits
+for it: in lock-step a reliable reader that fell behind would hold the whole graph), on a node of its own,
+``<name>_reader``, that no executor spins: each update takes what is new. A client that sends what the protocol does
+not know gets an error status from the server; one that breaks the WebSocket framing is dropped. Neither reaches the
+graph."""
 from __future__ import annotations
 
 import logging
@@ -34,7 +33,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from hk_common import cdr
-from hk_common.config import param, specs
+from hk_common.config import param
 from hk_common.intra import destroy_raw_subscription, raw_subscription
 from hk_common.msg_definitions import definition, message_class
 from hk_common.node import DESCRIPTION_QOS, HkNode
@@ -50,7 +49,7 @@ from hk_common.topics import (
     BadMessage,
     check,
 )
-from hk_sim.config import SimConfig
+from hk_sim.config import SimConfig, all_sim_keys
 
 from .scene import SCHEMAS, SceneBuilder, schema_of
 from .serving import RefusedClients
@@ -104,7 +103,7 @@ class ViewerNode(HkNode):
     """The viewer; ``fed``: it subscribes to nothing, a recorder in its process hands it the messages (``feed``)."""
 
     def __init__(self, fed: bool = False, **kwargs):
-        super().__init__("hk_viewer", SimConfig, ViewerParams, task=True, fixed=[s.name for s in specs(SimConfig)],
+        super().__init__("hk_viewer", SimConfig, ViewerParams, task=True, fixed=sorted(all_sim_keys()),
                          **kwargs)
         ns = self.get_namespace().rstrip("/")
         self.dt_ns = round(self.config.control_dt * 1e9)

@@ -37,8 +37,7 @@ from foxglove.messages import (
 )
 
 from hk_common.task import TaskConfig
-from hk_sim import hexapod, robot
-from hk_sim.bodies import Nimm4
+from hk_sim.bodies import Part, body_class
 from hk_sim.config import SimConfig
 
 SCENE, TRACE, TF = "scene", "trace", "tf"
@@ -49,31 +48,34 @@ WALL = Color(r=0.55, g=0.55, b=0.6, a=1.0)
 GOAL = Color(r=0.45, g=0.45, b=0.45, a=0.25)
 ACTIVE_GOAL = Color(r=0.1, g=0.75, b=0.25, a=0.45)
 BODY = Color(r=0.85, g=0.45, b=0.1, a=1.0)
-WHEEL = Color(r=0.15, g=0.15, b=0.15, a=1.0)
+LIMB = Color(r=0.15, g=0.15, b=0.15, a=1.0)          # wheels, legs
 PATH = Color(r=0.15, g=0.35, b=0.9, a=1.0)
 TEXT = Color(r=0.0, g=0.0, b=0.0, a=1.0)
 NO_TURN = Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
-WHEEL_AXLE = Quaternion(x=math.sqrt(0.5), y=0.0, z=0.0, w=math.sqrt(0.5))    # a cylinder's axis along y
+
+
+# A cylinder's axis is its z: the turn that lays it along x, y or z.
+AXES = {"x": Quaternion(x=0.0, y=math.sqrt(0.5), z=0.0, w=math.sqrt(0.5)),
+        "y": Quaternion(x=math.sqrt(0.5), y=0.0, z=0.0, w=math.sqrt(0.5)), "z": NO_TURN}
 
 
 def robot_parts(name: str) -> dict:
-    """The primitives that draw robot ``name`` (the `robot` key) in its own frame, joints at zero."""
-    if name == "hexapod":
-        h = hexapod
-        sx, sy, sz = h.BODY_SIZE
-        legs = [CubePrimitive(pose=_pose(x, side * (h.HIP_Y + h.LEG_REACH / 2), h.RIDE_HEIGHT - h.LEG_DROP / 2),
-                              size=Vector3(x=0.05, y=h.LEG_REACH, z=h.LEG_DROP), color=WHEEL)
-                for x, side in zip(h.LEG_X, (1.0, -1.0) * 3)]
-        return {"cubes": [CubePrimitive(pose=_pose(0.0, 0.0, h.RIDE_HEIGHT), size=Vector3(x=sx, y=sy, z=sz),
-                                        color=BODY), *legs], "top": h.RIDE_HEIGHT + sz / 2}
-    r = robot
-    return {"cubes": [CubePrimitive(pose=_pose(0.0, 0.0, r.RIDE_HEIGHT), size=Vector3(
-                x=Nimm4.LENGTH, y=2 * r.BODY_RADIUS, z=2 * r.BODY_RADIUS), color=BODY)],
-            "cylinders": [CylinderPrimitive(pose=_pose(wx, wy, r.RIDE_HEIGHT + wz, WHEEL_AXLE),
-                                            size=Vector3(x=2 * r.WHEEL_RADIUS, y=2 * r.WHEEL_RADIUS, z=0.1),
-                                            bottom_scale=1.0, top_scale=1.0, color=WHEEL)
-                          for wx, wy, wz in r.WHEEL_OFFSETS],
-            "top": r.RIDE_HEIGHT + r.BODY_RADIUS}
+    """The primitives that draw robot ``name`` (the `robot` key) in its own frame, joints at zero: its body's
+    parts (hk_sim.bodies.Part), and the height of its top."""
+    body = body_class(name)
+    out = {"cubes": [], "cylinders": [], "top": body.TOP}
+    for part in body.parts():
+        out["cubes" if part.shape == "box" else "cylinders"].append(_primitive(part))
+    return out
+
+
+def _primitive(part: Part):
+    colour = BODY if part.role == "body" else LIMB
+    x, y, z = part.size
+    if part.shape == "box":
+        return CubePrimitive(pose=_pose(*part.centre), size=Vector3(x=x, y=y, z=z), color=colour)
+    return CylinderPrimitive(pose=_pose(*part.centre, AXES[part.axis]), size=Vector3(x=x, y=y, z=z),
+                             bottom_scale=1.0, top_scale=1.0, color=colour)
 
 
 def schema_of(topic: str):

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from hk_common.topics import topic_table
-from hk_sim.bodies import BODIES
+from hk_sim.bodies import body_class
 from hk_view.layout import main
 
 DOCS = Path(__file__).resolve().parents[3] / "docs" / "foxglove_layout.json"
@@ -27,7 +27,7 @@ def test_the_shipped_layout_is_made_by_the_code(tmp_path):
 
 @pytest.mark.parametrize("robot", ["nimm4", "hexapod"])
 def test_every_plotted_path_is_an_entry_of_its_topic(tmp_path, robot):
-    motors = BODIES[robot].MOTORS
+    motors = body_class(robot).MOTORS
     table = topic_table(motors)
     assert main([str(tmp_path / "layout.json"), "--robot", robot]) == 0
     doc = json.loads((tmp_path / "layout.json").read_text())

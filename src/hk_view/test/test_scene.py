@@ -41,7 +41,7 @@ def test_the_first_flush_sends_the_world_the_trace_and_the_pose():
     assert read(b.flush(0)) == {}                            # nothing new: nothing sent
 
 
-@pytest.mark.parametrize("robot, cubes, cylinders", [("nimm4", 1, 4), ("hexapod", 7, 0)])
+@pytest.mark.parametrize("robot, cubes, cylinders", [("nimm4", 1, 4), ("hexapod", 7, 0), ("nimm2", 1, 2)])
 def test_the_robot_is_drawn_as_its_body(robot, cubes, cylinders):
     b = SceneBuilder(SimConfig(robot=robot), TaskConfig())
     b.add(0, 0.0, 0.0, 0.0)

@@ -1,17 +1,23 @@
-"""A six-legged walking robot, built in pybullet (docs/hexapod.md): the body for the CPG of hk_h1.cpg.
+"""A six-legged walking robot (docs/hexapod.md): the body for the CPG of hk_h1.cpg.
 
 Body frame as the Nimm4's: x forward, y left, z up. A flat box carries three pairs of legs (front, middle, hind).
 Each leg has two revolute joints at its hip: swing (about the vertical: the foot moves forward or back) and then
 lift (about the horizontal axis along the body: the foot moves up or down); the leg is a rigid strut to a round
 foot, out to the side and down. Positive angles move the foot forward and up on either side. Each joint is a
 servo: a position controller holding the commanded angle with at most ``servo_torque``; its sensor is the joint
-angle (hk_sim.bodies).
+angle in units of its range.
 """
 from __future__ import annotations
 
 import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 
-from .bullet import p
+from hk_common.config import param
+
+from .. import bullet
+from ..urdf import BASE, CHASSIS, inertial, joint, num, shape
+from . import Part
 
 BODY_SIZE = (0.9, 0.4, 0.12)         # the box, m: length x, width y, height z
 BODY_MASS = 6.0
@@ -31,11 +37,20 @@ LEGS = ("fl", "fr", "ml", "mr", "hl", "hr")        # front/middle/hind, left/rig
 JOINT_NAMES = tuple(f"swing_{leg}" for leg in LEGS) + tuple(f"lift_{leg}" for leg in LEGS)
 # Leg i's swing joint is pybullet joint 2i, its lift joint 2i + 1.
 JOINT_INDICES = tuple(2 * i for i in range(len(LEGS))) + tuple(2 * i + 1 for i in range(len(LEGS)))
-BODY_LENGTH = BODY_SIZE[0]
+
+
+@dataclass(frozen=True)
+class HexapodParams:
+    """The hexapod's parameters (the simulator node declares them beside its own)."""
+    servo_torque: float = param(20.0, "torque limit of the joints' servos in N m", lo=0.0, hi=1000.0,
+                                lo_open=True)
+    swing_range: float = param(0.5, "swing joint angle in rad at command 1", lo=0.0, hi=1.5, lo_open=True)
+    lift_range: float = param(0.3, "lift joint angle in rad at command 1", lo=0.0, hi=1.5, lo_open=True)
 
 
 def build_hexapod(client: int, x: float, y: float, yaw: float) -> int:
     """Create the hexapod in ``client`` and return its body id."""
+    p = bullet.p
     half = [s / 2 for s in BODY_SIZE]
     body_shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=client)
     body_visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=(0.9, 0.6, 0.1, 1),
@@ -74,3 +89,81 @@ def build_hexapod(client: int, x: float, y: float, yaw: float) -> int:
     for j in range(1, n, 2):
         p.changeDynamics(robot, j, lateralFriction=FOOT_FRICTION, physicsClientId=client)
     return robot
+
+
+class Hexapod:
+    """A command is a servo's target angle in units of its joint's range (swing_range, lift_range), held with at
+    most ``servo_torque``; a sensor is the joint's angle in those units."""
+
+    MOTORS = JOINT_NAMES
+    Params = HexapodParams
+    RIDE_HEIGHT = RIDE_HEIGHT
+    LENGTH = BODY_SIZE[0]
+    TOP = RIDE_HEIGHT + BODY_SIZE[2] / 2
+    CONTACT_BREAKING_THRESHOLD = 0.02       # Bullet's default
+
+    def __init__(self, client: int, cfg):
+        self.client, self.substeps = client, cfg.substeps
+        self.id = build_hexapod(client, cfg.start_x, cfg.start_y, cfg.start_yaw)
+        self.joints = list(JOINT_INDICES)
+        self.ranges = [cfg.swing_range] * len(LEGS) + [cfg.lift_range] * len(LEGS)
+        self.forces = [cfg.servo_torque] * len(self.joints)
+        self._hold([0.0] * len(self.joints))
+
+    def _hold(self, commands: list[float]) -> None:
+        p = bullet.p
+        p.setJointMotorControlArray(self.id, self.joints, p.POSITION_CONTROL,
+                                    targetPositions=[c * r for c, r in zip(commands, self.ranges)],
+                                    forces=self.forces, physicsClientId=self.client)
+
+    def actuate(self, commands: list[float]) -> None:
+        self._hold(commands)
+        p = bullet.p
+        for _ in range(self.substeps):
+            p.stepSimulation(physicsClientId=self.client)
+
+    def read(self):
+        return bullet.p.getJointStates(self.id, self.joints, physicsClientId=self.client)
+
+    def sense(self, states) -> list[float]:
+        return [st[0] / r for st, r in zip(states, self.ranges)]
+
+    @classmethod
+    def parts(cls) -> list[Part]:
+        sx, sy, sz = BODY_SIZE
+        legs = [Part("box", (x, side * (HIP_Y + LEG_REACH / 2), RIDE_HEIGHT - LEG_DROP / 2),
+                     (0.05, LEG_REACH, LEG_DROP), "limb") for x, side in zip(LEG_X, (1.0, -1.0) * 3)]
+        return [Part("box", (0.0, 0.0, RIDE_HEIGHT), (sx, sy, sz)), *legs]
+
+    @classmethod
+    def urdf(cls, root, cfg) -> None:
+        chassis = ET.SubElement(root, "link", name=CHASSIS)
+        for tag in ("visual", "collision"):
+            shape(chassis, tag, "box", {"size": " ".join(map(num, BODY_SIZE))})
+        sx, sy, sz = BODY_SIZE
+        inertial(chassis, BODY_MASS, (BODY_MASS / 12 * (sy ** 2 + sz ** 2), BODY_MASS / 12 * (sx ** 2 + sz ** 2),
+                                      BODY_MASS / 12 * (sx ** 2 + sy ** 2)))
+        joint(root, "chassis_mount", "fixed", BASE, CHASSIS, (0.0, 0.0, RIDE_HEIGHT))
+        foot = (0.0, LEG_REACH, -LEG_DROP)                 # in the hip's frame, +y outward along the leg
+        middle = tuple(v / 2 for v in foot)
+        strut = math.hypot(LEG_REACH, LEG_DROP)
+        for leg, hip_x in zip(LEGS, LEG_X):
+            side = 1.0 if leg.endswith("l") else -1.0
+            hip = ET.SubElement(root, "link", name=f"hip_{leg}")
+            inertial(hip, HIP_MASS, (1e-6,) * 3)          # a point mass (Bullet gives a shapeless link a tiny one)
+            swing = joint(root, f"swing_{leg}", "revolute", CHASSIS, hip.get("name"), (hip_x, side * HIP_Y, 0.0),
+                          rpy=(0.0, 0.0, (side - 1) * math.pi / 2), axis=(0.0, 0.0, -side))
+            ET.SubElement(swing, "limit", lower=num(-cfg.swing_range), upper=num(cfg.swing_range),
+                          effort=num(cfg.servo_torque), velocity="10")
+            link = ET.SubElement(root, "link", name=f"leg_{leg}")
+            shape(link, "visual", "cylinder", {"radius": 0.025, "length": strut}, xyz=middle,
+                  rpy=(math.pi / 4, 0, 0))
+            shape(link, "collision", "sphere", {"radius": FOOT_RADIUS}, xyz=foot)
+            inertial(link, LEG_MASS, (LEG_MASS * strut ** 2 / 12,) * 3, xyz=middle)
+            lift = joint(root, f"lift_{leg}", "revolute", hip.get("name"), link.get("name"), (0.0, 0.0, 0.0),
+                         axis=(1.0, 0.0, 0.0))
+            ET.SubElement(lift, "limit", lower=num(-cfg.lift_range), upper=num(cfg.lift_range),
+                          effort=num(cfg.servo_torque), velocity="10")
+
+
+BODY = Hexapod
