@@ -25,7 +25,10 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# node -> (inputs as (topic, step offset), outputs as (topic, every n-th step)); the project graph's data flow.
+# node -> (inputs as (topic, step offset), outputs as (topic, every n-th step)); the project graph's data flow. The
+# project's nodes say theirs in their own code (their subscriptions and the offsets of their joins); trivial nodes
+# have no code of their own to say it, so it is written out here. Their pairing is the project's own
+# (hk_common.joins.StepJoin), so the floor pays what the graph pays for it.
 NODES = {
     "hk_sim": ([("motor_commands", 0)], [("wheel_velocities", 1), ("pose", 1), ("task", 1)]),
     "hk_pre": ([("wheel_velocities", 0), ("b", -1)], [("sensors_c", 1)]),
@@ -49,6 +52,7 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
 
     from hk_common import cdr
     from hk_common.intra import raw_publish, raw_subscription
+    from hk_common.joins import StepJoin
     from hk_common.node import LOCKSTEP_QOS
     from hk_common.topics import topic_table
     from hk_sim.bodies.nimm4 import Nimm4
@@ -75,9 +79,7 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
         def __init__(self):
             super().__init__(name, namespace="/hk")
             inputs, outputs = NODES[name]
-            self.offsets = [offset for _, offset in inputs]
-            self.pending = [dict() for _ in inputs]
-            self.next = 0
+            self.join = StepJoin(len(inputs), self.emit, [offset for _, offset in inputs], [None] * len(inputs))
             self.pubs = [(self.create_publisher(Float64MultiArray, t, LOCKSTEP_QOS), t, every) for t, every in outputs]
             self.sends = [raw_publish(pub) for pub, _, _ in self.pubs]
             self.subs = [raw_subscription(self, Float64MultiArray, t, lambda raw, i=i: self.take(i, raw), LOCKSTEP_QOS)
@@ -107,25 +109,22 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
             self.send(0)
 
         def take(self, i: int, raw: bytes) -> None:
-            step = int(cdr.decode(raw)[0])
-            self.pending[i][step - self.offsets[i]] = True
-            while all(self.next + off < 0 or self.next in p for p, off in zip(self.pending, self.offsets)):
-                for p in self.pending:
-                    p.pop(self.next, None)
-                k, self.next = self.next, self.next + 1
-                if name != "hk_sim":
-                    self.send(k)
-                    continue
-                t = time.perf_counter()
-                self.run.step()                       # the batch runner's work of one step
-                self.work_s += time.perf_counter() - t
-                if k + 1 >= steps:
-                    self.ended = time.perf_counter()
-                    (run_dir / "floor.json").write_text(json.dumps(
-                        {"steps": steps, "steps_per_s": steps / (self.ended - self.started),
-                         "work_us_per_step": self.work_s / steps * 1e6}))
-                    return
-                self.send(k + 1)
+            self.join.push(i, int(cdr.decode(raw)[0]), None)
+
+        def emit(self, k: int, _inputs) -> None:
+            if name != "hk_sim":
+                self.send(k)
+                return
+            t = time.perf_counter()
+            self.run.step()                           # the batch runner's work of one step
+            self.work_s += time.perf_counter() - t
+            if k + 1 >= steps:
+                self.ended = time.perf_counter()
+                (run_dir / "floor.json").write_text(json.dumps(
+                    {"steps": steps, "steps_per_s": steps / (self.ended - self.started),
+                     "work_us_per_step": self.work_s / steps * 1e6}))
+                return
+            self.send(k + 1)
 
         def close(self):
             if name == "hk_sim":

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Beyond the paper: the CPG-driven hexapod, alone and steered by the framework and Q-learning (docs/hexapod.md).
 
-    python scripts/hexapod.py               # walking figures over 10 seeds; goals of h and p, 10 seeds each
-    python scripts/hexapod.py --quick       # a short schedule, 2 seeds: the smoke variant
+    .venv/bin/python scripts/hexapod.py               # walking figures over 10 seeds; goals of h and p, 10 seeds each
+    .venv/bin/python scripts/hexapod.py --quick       # a short schedule, 2 seeds: the smoke variant
 
 First the CPG's walk with b held fixed (hk_bringup.gait): straight with b = 1 (speed, heading drift per 10 s),
 turning with H2's left and right actions, and straight with the leg defect. Then the paper's schedule and counting
@@ -20,8 +20,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from reproduce import QUICK, goals, mann_whitney, run_all, write_table
 
+from hk_bringup.experiments import QUICK, TABLE, goals, mann_whitney, mean_sd, median_run, run_all, spread, write_table
 from hk_bringup.gait import walk
 from hk_bringup.params import load_experiment
 from hk_bringup.results import columns, read_trace
@@ -48,7 +48,6 @@ def parse_args(argv=None):
     ap.add_argument("--quick", action="store_true", help="short schedule, two seeds unless --seeds is given")
     args = ap.parse_args(argv)
     args.seeds = args.seeds or ([1, 2] if args.quick else list(range(1, 11)))
-    args.graph, args.paradigms = False, list(PARADIGMS)    # what reproduce.run_all reads
     return args
 
 
@@ -81,11 +80,7 @@ def walking(args) -> list[dict]:
     return rows
 
 
-def mean_sd(v: np.ndarray, digits: int) -> str:
-    return f"{v.mean():.{digits}f} +- {v.std(ddof=1) if len(v) > 1 else 0:.{digits}f}"
-
-
-def spread(rows, key) -> str:
+def figure(rows, key) -> str:
     return mean_sd(np.array([r[key] for r in rows]), 3)
 
 
@@ -93,14 +88,14 @@ def traces(path: Path, args, results: list[dict]) -> None:
     """The median run of each paradigm in the normal test, and p's in the defective test."""
     panels, cfg, runs = [], None, sweep(args)
     for p, case in (("h", "normal"), ("p", "normal"), ("p", "defect")):
-        ranked = sorted((r for r in results if r["paradigm"] == p), key=lambda r: (r[f"goals_{case}"], r["seed"]))
-        row = ranked[(len(ranked) - 1) // 2]
+        row = median_run(results, p, case)
         cfg = runs.config(Task((), p, row["seed"]))
         a, b = Schedule(cfg.task, cfg.sim.control_dt).windows[case]
         trace = read_trace(args.out / "runs" / f"{p}_s{row['seed']}" / "trajectory.csv")
         panels.append((f"{p}: seed {row['seed']} (median), {case} test, {row[f'goals_{case}']} goals",
                        columns(trace[a:b], "x", "y")))
-    plot_traces(path, cfg.sim, panels, cfg.task, "The hexapod: traces in the tests")
+    plot_traces(path, cfg.sim, panels, cfg.task, "The hexapod, the CPG as H1 (h: alone, b = 1; p: in the framework, "
+                "Q-learning H2): traces in the tests")
 
 
 def report(path: Path, args, walks: list[dict], results: list[dict], wall: float) -> None:
@@ -112,21 +107,20 @@ def report(path: Path, args, walks: list[dict], results: list[dict], wall: float
              f"{sum(r['wall_s'] for r in results):.0f} s between them.", "",
              f"## Walking, b held fixed ({len(walks)} seeds, {WALK_S:g} s each after 5 s to settle; body length "
              f"{bl:g} m)", "", "| walk | figure (mean +- sd over seeds) |", "|---|---|",
-             f"| b = 1: speed | {spread(walks, 'speed')} m/s = {spread(walks, 'body_lengths_per_s')} body "
+             f"| b = 1: speed | {figure(walks, 'speed')} m/s = {figure(walks, 'body_lengths_per_s')} body "
              f"lengths/s |",
-             f"| b = 1: heading drift, the largest over any 10 s | {spread(walks, 'drift_per_10s')} rad |",
-             f"| turn-left action: turn rate | {spread(walks, 'turn_left')} rad/s at "
-             f"{spread(walks, 'speed_left')} m/s |",
-             f"| turn-right action: turn rate | {spread(walks, 'turn_right')} rad/s |",
-             f"| b = 1 with the leg defect: speed | {spread(walks, 'defect_speed')} m/s |",
-             f"| b = 1 with the leg defect: turn rate | {spread(walks, 'defect_turn')} rad/s (drift "
-             f"{spread(walks, 'defect_drift_per_10s')} rad per 10 s) |", "",
+             f"| b = 1: heading drift, the largest over any 10 s | {figure(walks, 'drift_per_10s')} rad |",
+             f"| turn-left action: turn rate | {figure(walks, 'turn_left')} rad/s at "
+             f"{figure(walks, 'speed_left')} m/s |",
+             f"| turn-right action: turn rate | {figure(walks, 'turn_right')} rad/s |",
+             f"| b = 1 with the leg defect: speed | {figure(walks, 'defect_speed')} m/s |",
+             f"| b = 1 with the leg defect: turn rate | {figure(walks, 'defect_turn')} rad/s (drift "
+             f"{figure(walks, 'defect_drift_per_10s')} rad per 10 s) |", "",
              "## Goals in the tests", "",
              "| paradigm | normal: mean +- sd [min, max] | defective: mean +- sd [min, max] |", "|---|---|---|"]
     for p in PARADIGMS:
         n, d = goals(results, p, "normal"), goals(results, p, "defect")
-        lines.append(f"| {p}: {NAMES[p]} | {mean_sd(n, 1)} [{n.min():.0f}, {n.max():.0f}] | "
-                     f"{mean_sd(d, 1)} [{d.min():.0f}, {d.max():.0f}] |")
+        lines.append(f"| {p}: {NAMES[p]} | {spread(n)} | {spread(d)} |")
     tests = [line for case in ("normal", "defect") if (line := mann_whitney(results, "h", "p", case))]
     lines += ["", "Two-sided Mann-Whitney U tests on goals per run:", "", *(tests or ["- (too few runs)"]), "",
               "![goals](goals.png)", "", "![traces](traces.png)", ""]
@@ -138,15 +132,15 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     walks = walking(args)
-    print(f"walking: {spread(walks, 'speed')} m/s, turns {spread(walks, 'turn_left')} / "
-          f"{spread(walks, 'turn_right')} rad/s", flush=True)
+    print(f"walking: {figure(walks, 'speed')} m/s, turns {figure(walks, 'turn_left')} / "
+          f"{figure(walks, 'turn_right')} rad/s", flush=True)
     try:
-        results = run_all(args, sweep(args))
+        results = run_all(sweep(args), args.scheduler, args.jobs)
     except KeyboardInterrupt:
         print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
         return 130
     wall = time.perf_counter() - t0
-    write_table(args.out / "results.csv", results)
+    write_table(args.out / "results.csv", results, TABLE)
     plot_goals(args.out / "goals.png", [(p + mark, goals(results, p, case)) for case, mark in
                                         (("normal", ""), ("defect", "*")) for p in PARADIGMS],
                "The hexapod (h CPG alone, p CPG + framework + Q; * defective leg)")

@@ -3,44 +3,37 @@
 normal test, defect, defective test); then figure 3 (goals per paradigm and case), figure 2 (traces of one run per
 paradigm), a results table and a Markdown report beside the paper's figures.
 
-    python scripts/reproduce.py                     # 30 runs, batch runner, one dask worker per core
-    python scripts/reproduce.py --quick             # a short schedule, one seed: the smoke variant
-    python scripts/reproduce.py --graph --jobs 1    # every run through the real ROS 2 graph
-    python scripts/reproduce.py --scheduler tcp://HOST:8786   # on a dask cluster of your own
+    .venv/bin/python scripts/reproduce.py                     # 30 runs, batch runner, one dask worker per core
+    .venv/bin/python scripts/reproduce.py --quick             # a short schedule, one seed: the smoke variant
+    .venv/bin/python scripts/reproduce.py --graph --jobs 1    # every run through the real ROS 2 graph
+    .venv/bin/python scripts/reproduce.py --scheduler tcp://HOST:8786   # on a dask cluster of your own
 
 It is the sweep of the paper's three paradigms (hk_bringup.sweep, as scripts/sweep.py), on dask.distributed.
 Resumable: a finished run (its summary.json says complete, for the same configuration) is kept and skipped on a
 rerun; an interrupted run leaves no half-written result. Every run directory holds its complete config.yaml, so
-any single run can be repeated on its own: `python scripts/run_graph.py --config <run>/config.yaml`.
+any single run can be repeated on its own: `.venv/bin/python scripts/run_graph.py --config <run>/config.yaml`.
 """
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
+from hk_bringup.experiments import QUICK, TABLE, goals, mann_whitney, median_run, run_all, spread, write_table
 from hk_bringup.params import ExperimentConfig
 from hk_bringup.results import columns, read_trace
-from hk_bringup.sweep import Sweep, Task, run_sweep, tasks_of
+from hk_bringup.sweep import Sweep, Task, tasks_of
 from hk_common.files import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = {"h": 2.5, "p": 27.0, "m": 34.0}
-# The smoke variant: the same phases, each much shorter (H1 alone 20 s, learning to 60 s, decay to 90 s,
-# normal test 90-150 s, defect at 155 s, defective test 160-220 s).
-QUICK = {"task": {"h1_only_end": 20.0, "constant_end": 60.0, "decay_end": 90.0, "test_normal_start": 90.0,
-                  "test_normal_end": 150.0, "test_defect_start": 160.0, "test_defect_end": 220.0,
-                  "training_goal_period": 20.0},
-         "sim": {"defect_time": 155.0}}
 ARENA = {False: "open arena (as in the paper)", True: "with the obstacle boxes of the authors' code"}
-COLUMNS = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect",
-           "collisions_normal", "collisions_defect", "goals_outside_tests", "wall_s", "graph")
+ARENA_SHORT = {False: "the open arena", True: "with the boxes"}
+WHAT_RAN = ("Nimm4; h: homeokinetic H1 alone, p: H1 + framework + Q-learning H2, m: Q-learning over motor "
+            "primitives, no H1")
 
 
 def parse_args(argv=None):
@@ -80,34 +73,12 @@ def experiment(args, paradigm: str, seed: int) -> ExperimentConfig:
     return sweep(args).config(Task((), paradigm, seed))
 
 
-def run_all(args, runs: Sweep | None = None) -> list[dict]:
-    """Every run of the sweep (by default the reproduction's) done or read back, in paradigm and seed order."""
-    outcome = run_sweep(runs or sweep(args), args.scheduler, args.jobs, progress=lambda line: print(line, flush=True))
-    if outcome.failed:
-        raise RuntimeError("; ".join(f"{t.describe()}: {err}" for t, err in outcome.failed.items()))
-    return sorted(outcome.rows.values(), key=lambda s: ("hpm".index(s["paradigm"]), s["seed"]))
-
-
-def write_table(path: Path, results: list[dict]) -> None:
-    tmp = path.with_suffix(".tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        for r in results:
-            w.writerow(r)
-    tmp.replace(path)
-
-
-def goals(results, paradigm, case):
-    return np.array([r[f"goals_{case}"] for r in results if r["paradigm"] == paradigm], dtype=float)
-
-
-def figure3(path: Path, results: list[dict], paradigms) -> None:
+def figure3(path: Path, results: list[dict], paradigms, obstacles: bool) -> None:
     from hk_sim.trace import plot_goals
     groups = [(p + mark, goals(results, p, case))
               for case, mark in (("normal", ""), ("defect", "*")) for p in paradigms]
-    plot_goals(path, groups, "Figure 3 (h homeokinesis, p framework, m manual; * defective motor)", PAPER,
-               "paper (normal case)")
+    plot_goals(path, groups, f"Figure 3: {ARENA_SHORT[obstacles]}; {WHAT_RAN}; * motor 1 (front right) inverted",
+               PAPER, "paper (normal case)")
 
 
 def figure2(path: Path, args, results: list[dict]) -> None:
@@ -115,14 +86,13 @@ def figure2(path: Path, args, results: list[dict]) -> None:
     from hk_sim.trace import plot_traces
     panels, cfg = [], None
     for p in args.paradigms:
-        runs = sorted((r for r in results if r["paradigm"] == p), key=lambda r: (r["goals_normal"], r["seed"]))
-        seed = runs[(len(runs) - 1) // 2]["seed"]          # the median run: typical, not the best
+        seed = median_run(results, p, "normal")["seed"]    # typical, not the best
         cfg = experiment(args, p, seed)
         trace = read_trace(args.out / "runs" / f"{p}_s{seed}" / "trajectory.csv")
         a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
         n = next(r for r in results if r["paradigm"] == p and r["seed"] == seed)["goals_normal"]
         panels.append((f"{p}: seed {seed} (median run), normal test, {n} goals", columns(trace[a:b], "x", "y")))
-    plot_traces(path, cfg.sim, panels, cfg.task, "Figure 2: traces in the normal test")
+    plot_traces(path, cfg.sim, panels, cfg.task, f"Figure 2: traces in the normal test; {WHAT_RAN}")
 
 
 def targets(results: list[dict], paradigms, obstacles: bool) -> list[tuple[str, str, bool]]:
@@ -147,17 +117,6 @@ def targets(results: list[dict], paradigms, obstacles: bool) -> list[tuple[str, 
     return out
 
 
-def mann_whitney(results: list[dict], a: str, b: str, case: str) -> str | None:
-    """A line on the two-sided Mann-Whitney U test of paradigm a's goals against b's in ``case`` (None if there
-    are too few runs, or every run reached as many goals)."""
-    from scipy.stats import mannwhitneyu
-    x, y = goals(results, a, case), goals(results, b, case)
-    if len(x) < 2 or len(y) < 2 or np.ptp(np.concatenate([x, y])) == 0:
-        return None
-    u, pval = mannwhitneyu(x, y, alternative="two-sided")
-    return f"- {case}: {a} vs {b}: U = {u:.1f}, p = {pval:.3g}"
-
-
 def report(path: Path, args, results: list[dict], wall: float) -> None:
     lines = ["# Reproduction of figure 3", "",
              f"{len(results)} runs ({', '.join(args.paradigms)} x seeds {args.seeds}), "
@@ -171,9 +130,7 @@ def report(path: Path, args, results: list[dict], wall: float) -> None:
     for p in args.paradigms:
         n, d = goals(results, p, "normal"), goals(results, p, "defect")
         ratio = d.mean() / n.mean() if n.mean() > 0 else float("nan")
-        lines.append(f"| {p} | {PAPER[p]:g} | {n.mean():.1f} +- {n.std(ddof=1) if len(n) > 1 else 0:.1f} "
-                     f"[{n.min():.0f}, {n.max():.0f}] | {d.mean():.1f} +- {d.std(ddof=1) if len(d) > 1 else 0:.1f} "
-                     f"[{d.min():.0f}, {d.max():.0f}] | {ratio:.2f} |")
+        lines.append(f"| {p} | {PAPER[p]:g} | {spread(n)} | {spread(d)} | {ratio:.2f} |")
     lines += ["", "Two-sided Mann-Whitney U tests on goals per run:", ""]
     pairs = [(a, b) for i, a in enumerate(args.paradigms) for b in args.paradigms[i + 1:]]
     lines += [line for case in ("normal", "defect") for a, b in pairs if (line := mann_whitney(results, a, b, case))]
@@ -190,7 +147,7 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     try:
-        results = run_all(args)
+        results = run_all(sweep(args), args.scheduler, args.jobs)
     except KeyboardInterrupt:
         print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
         return 130
@@ -200,8 +157,8 @@ def main(argv=None) -> int:
          "obstacles": args.obstacles,
          "configs": {p: str(args.config_dir / ("paper.yaml" if p == "p" else f"paper_{p}.yaml"))
                      for p in args.paradigms}, "wall_s": wall}, indent=2))
-    write_table(args.out / "results.csv", results)
-    figure3(args.out / "figure3.png", results, args.paradigms)
+    write_table(args.out / "results.csv", results, TABLE)
+    figure3(args.out / "figure3.png", results, args.paradigms, args.obstacles)
     figure2(args.out / "figure2.png", args, results)
     report(args.out / "report.md", args, results, wall)
     print(f"wrote {args.out}/results.csv, figure3.png, figure2.png, report.md ({wall:.0f} s)")

@@ -130,7 +130,7 @@ def test_a_bad_run_directory_or_command_is_a_clear_error(tmp_path):
     code, out, err = hkros2("--run", str(tmp_path / "nonexistent"), "node", "list")
     assert code == 1 and "no readable graph.json" in err and "Traceback" not in err
     code, out, err = hkros2("--run", str(tmp_path), "node", "info")
-    assert code == 2 and "'node info' takes 1 argument(s), got 0" in err
+    assert code == 2 and "the following arguments are required: NODE" in err and "Traceback" not in err
 
 
 def test_a_run_that_has_ended_is_refused_not_mistaken_for_the_graph_now_on_its_domain(tmp_path):

@@ -1,0 +1,79 @@
+"""What the experiment scripts share (reproduce.py, hexapod.py): a sweep run to its rows, the goals of a paradigm,
+the median run, the tables and the Mann-Whitney lines of their reports. Imports no rclpy.
+
+A row is a run's summary (hk_bringup.results): paradigm, seed, goals_normal, goals_defect, ...
+"""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from hk_common.paradigms import PARADIGMS
+
+from .sweep import Sweep, run_sweep
+
+# The smoke variant of the paper's schedule: the same phases, each much shorter (H1 alone 20 s, learning to 60 s,
+# decay to 90 s, normal test 90-150 s, defect at 155 s, defective test 160-220 s).
+QUICK = {"task": {"h1_only_end": 20.0, "constant_end": 60.0, "decay_end": 90.0, "test_normal_start": 90.0,
+                  "test_normal_end": 150.0, "test_defect_start": 160.0, "test_defect_end": 220.0,
+                  "training_goal_period": 20.0},
+         "sim": {"defect_time": 155.0}}
+# The columns of an experiment's results.csv, from each run's summary.
+TABLE = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect", "collisions_normal",
+         "collisions_defect", "goals_outside_tests", "wall_s", "graph")
+
+
+def run_all(runs: Sweep, scheduler: str | None, jobs: int | None) -> list[dict]:
+    """Every run of the sweep done (or read back when an earlier call finished it), in paradigm and seed order;
+    RuntimeError naming each run that failed."""
+    outcome = run_sweep(runs, scheduler, jobs, progress=lambda line: print(line, flush=True))
+    if outcome.failed:
+        raise RuntimeError("; ".join(f"{t.describe()}: {err}" for t, err in outcome.failed.items()))
+    order = ["h", "p", "m", *(p for p in PARADIGMS if p not in "hpm")]       # the paper's order first
+    return sorted(outcome.rows.values(), key=lambda s: (order.index(s["paradigm"]), s["seed"]))
+
+
+def write_table(path: Path, rows: list[dict], columns) -> None:
+    """The rows as CSV with these columns (others left out), written whole or not at all."""
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, columns, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow(r)
+    tmp.replace(path)
+
+
+def goals(rows: list[dict], paradigm: str, case: str) -> np.ndarray:
+    """Goals per run of a paradigm in one test (``case``: normal or defect), in row order."""
+    return np.array([r[f"goals_{case}"] for r in rows if r["paradigm"] == paradigm], dtype=float)
+
+
+def median_run(rows: list[dict], paradigm: str, case: str) -> dict:
+    """The paradigm's median run by goals in ``case`` (the lower of the two middle ones; ties by seed): a typical
+    run, not the best, for the traces a report shows."""
+    ranked = sorted((r for r in rows if r["paradigm"] == paradigm), key=lambda r: (r[f"goals_{case}"], r["seed"]))
+    return ranked[(len(ranked) - 1) // 2]
+
+
+def mean_sd(values: np.ndarray, digits: int = 1) -> str:
+    """'mean +- sd' (the sample standard deviation; 0 for one value)."""
+    return f"{values.mean():.{digits}f} +- {values.std(ddof=1) if len(values) > 1 else 0:.{digits}f}"
+
+
+def spread(values: np.ndarray) -> str:
+    """A table cell: 'mean +- sd [min, max]' of goals."""
+    return f"{mean_sd(values)} [{values.min():.0f}, {values.max():.0f}]"
+
+
+def mann_whitney(rows: list[dict], a: str, b: str, case: str) -> str | None:
+    """A line on the two-sided Mann-Whitney U test of paradigm a's goals against b's in ``case`` (None if there
+    are too few runs, or every run reached as many goals)."""
+    from scipy.stats import mannwhitneyu
+    x, y = goals(rows, a, case), goals(rows, b, case)
+    if len(x) < 2 or len(y) < 2 or np.ptp(np.concatenate([x, y])) == 0:
+        return None
+    u, pval = mannwhitneyu(x, y, alternative="two-sided")
+    return f"- {case}: {a} vs {b}: U = {u:.1f}, p = {pval:.3g}"
