@@ -1,7 +1,7 @@
 # The node graph: which nodes run, from which Python module (or executable), with which remaps and parameters.
 # Swapping a controller is one line: point its module (or executable) at your own node that keeps the contract
 # of docs/swapping.md. `framework: true` marks the nodes of the pre-/post-processing around H1: they run only in
-# the paradigms that use it (hk_common.paradigms: p, h, s; not m).
+# the paradigms that use it (those with framework true in hk_common.paradigms; not m).
 namespace: /hk
 nodes:
   - {name: hk_sim, module: hk_sim.node}

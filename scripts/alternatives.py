@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Goals reached by the shipped alternatives beside the paper's framework, a few seeds each, batch runner.
 
-    python scripts/alternatives.py                  # seeds 1-3: p, H1 = sox, H1 = dep, H2 = steering rule (s),
-                                                    # H2 = the learned policy (c)
-    python scripts/alternatives.py --variants s c --seeds 1 2 3 4 5 6 7 8 9 10
+    .venv/bin/python scripts/alternatives.py         # seeds 1-3: p, H1 = sox, H1 = dep, H2 = steering rule (s),
+                                                     # H2 = the learned policy (c)
+    .venv/bin/python scripts/alternatives.py --variants s c --seeds 1 2 3 4 5 6 7 8 9 10
 
 Each variant is one config file of config/ (the full schedule of the paper); the table goes to stdout and to
-docs/alternatives.csv. Any row can be repeated through the graph: `python scripts/run_graph.py --config
+docs/alternatives.csv. Any row can be repeated through the graph: `.venv/bin/python scripts/run_graph.py --config
 config/<variant>.yaml --seed N` gives the same numbers.
 """
 from __future__ import annotations

@@ -2,7 +2,7 @@
 """Export a run's bag (rosbag2 directory with MCAP storage) to CSV: one file per Float64MultiArray topic, one row
 per message, the columns named by the message layout's label (step first).
 
-    python scripts/bag_to_csv.py RUN_DIR/bag [--out DIR]      (default DIR: RUN_DIR/bag_csv)
+    .venv/bin/python scripts/bag_to_csv.py RUN_DIR/bag [--out DIR]      (default DIR: RUN_DIR/bag_csv)
 """
 from __future__ import annotations
 

@@ -2,8 +2,8 @@
 """Fault trials that take longer than the test suite: interruptions of the live graph at random moments, and the
 soak of three consecutive full runs. Prints a table of the figures (the README's reliability table).
 
-    python scripts/reliability.py                   # 10 interruption trials + the soak (about 6 min on 2 cores)
-    python scripts/reliability.py --trials 3 --no-soak
+    .venv/bin/python scripts/reliability.py            # 10 interruption trials + the soak (about 6 min on 2 cores)
+    .venv/bin/python scripts/reliability.py --trials 3 --no-soak
 
 An interruption trial starts a lock-step run, sends SIGINT or SIGTERM after a random time, and checks: exit status
 130 within 10 s, no node process left, no shared-memory file left, the summary, the trajectory and the bag

@@ -2,7 +2,7 @@
 """Render a finished (or interrupted) run directory to a video: the arena from above, the robot, the trace of the
 last minute and the active goal, with pybullet's software renderer (no display needed).
 
-    python scripts/render_video.py runs/<run> [--out run.mp4] [--speed 10] [--start 660 --end 1260]
+    .venv/bin/python scripts/render_video.py runs/<run> [--out run.mp4] [--speed 10] [--start 660 --end 1260]
 """
 from __future__ import annotations
 

@@ -2,9 +2,8 @@
 """Run one experiment through the ROS 2 node graph and write its run directory.
 
 With no argument it runs the paper's framework (paradigm p, config/paper.yaml) once, each node in its own process,
-in lock-step, and tells you where the results are. The run directory holds config.yaml (the complete parameters
-the nodes were started with), bag/ (every topic, rosbag2 + MCAP), scene.mcap (the 3D scene for Foxglove),
-trajectory.csv, q_tables.json, summary.json, trace.png and logs/ (one log per node).
+in lock-step, and tells you where the results are: the run directory (the README's "A run directory" names
+every file it holds).
 
 Exit status: 0 done, 1 the graph failed (a node died, discovery timed out), 2 bad configuration, 130 interrupted.
 """
@@ -37,8 +36,8 @@ def parse_args(argv=None):
                     help="experiment parameters file (ROS 2 --params-file format); default config/paper.yaml")
     ap.add_argument("--graph", type=Path, default=ROOT / "config" / "graph.yaml",
                     help="graph description: which node runs from which module; default config/graph.yaml")
-    ap.add_argument("--paradigm", choices=tuple(PARADIGMS), help="override the config's paradigm: p framework, "
-                    "h pure homeokinesis, m manual motor primitives, s steering rule over b")
+    ap.add_argument("--paradigm", choices=tuple(PARADIGMS), help="override the config's paradigm: " + "; ".join(
+        f"{name}: {paradigm.description}" for name, paradigm in PARADIGMS.items()))
     ap.add_argument("--seed", type=int, help="override the config's seed")
     ap.add_argument("--steps", type=int, help="stop after this many control steps; one step is 0.1 s of simulated "
                     "time (default: the whole schedule, 19600 steps = 1960 s)")

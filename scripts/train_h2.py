@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Train a continuous H2 in the Gymnasium environment: a linear policy on b (hk_h2.policy), by CMA-ES.
 
-    python scripts/train_h2.py [--generations 12] [--popsize 8] [--episode 200] [--jobs 2] [--out FILE]
+    .venv/bin/python scripts/train_h2.py [--generations 12] [--popsize 8] [--episode 200] [--jobs 2] [--out FILE]
 
 The search is over the left-right symmetric policies (LinearPolicy.mirrored: one weight per feature; an
 asymmetric one sends the robot in circles at the smallest offset, and H1 takes care of an asymmetric body). The

@@ -1,27 +1,11 @@
 """The framework as a Gymnasium environment: an agent of any kind in H2's place, steering the self-organizing body
-through b. Imports no rclpy.
+through b. Imports no rclpy. It lives beside the batch runner, not in hk_h2: it wires every core, and hk_h2
+depends on hk_common alone.
 
     import gymnasium as gym, hk_bringup.env
     env = gym.make("hk/GoalEnv-v0", window="defect", action="sides")
 
-One step is one H2 decision: ``tick_steps`` control steps (0.2 s, as the paper's H2 ticks), in which the
-simulator, the pre-/post-processing and H1 run exactly as in the batch runner (hk_bringup.batch.Run) with the
-agent's b in place of H2's. It lives beside the batch runner, not in hk_h2: it wires every core, and hk_h2
-depends on hk_common alone.
-
-- observation: hk_h2.policy.observation: the paper's goal angle / 180, the distance to the active goal in m, the
-  wheel sensors x^R; the same as the graph's learned H2 (paradigm c) sees.
-- action: ``sides`` (b_left, b_right), ``wheels`` (one b per motor), both Boxes in [b_low, b_high] of the H2
-  configuration; or ``discrete``, the paper's three actions (H2's b_actions). An action outside its space, of the
-  wrong shape or not finite raises ValueError (nothing is clipped silently).
-- reward: ``paper``, the paper's reward of the active goal's angle (hk_h2.task.angle_reward), or ``progress``, the
-  metres gained towards the goal that was active when the decision was taken.
-- episode (``window``): ``normal`` or ``defect``, one of the paper's test windows (600 s by default) after the
-  H1-only minute, with the defect (when chosen) in force from the window's start; or ``run``, the configuration's
-  whole schedule from the end of the H1-only minute, with its learning, tests and defect time as they are. Reset
-  runs the H1-only minute with b = 1. Goals are counted by the task's referee (hk_common.task), as in the graph:
-  ``info["reached"]``.
-- ``reset(seed=s)`` makes the run of configuration seed s: the same seed gives the same episode.
+The specification is GoalEnv's docstring.
 """
 from __future__ import annotations
 
@@ -60,6 +44,67 @@ def episode_config(cfg: ExperimentConfig, window: str, seed: int) -> ExperimentC
 
 
 class GoalEnv(gym.Env):
+    """## Description
+
+    The paper's robot (or the body the configuration names) in the square arena with its four goals in serial
+    order. H1 drives the body through the pre-/post-processing framework exactly as in the batch runner
+    (hk_bringup.batch.Run); the agent takes H2's place and sets b. One step is one H2 decision: ``tick_steps``
+    control steps of the H2 configuration (0.2 s, as the paper's H2 ticks).
+
+    ## Arguments
+
+    ``config`` (an ExperimentConfig, a parameters file, or None for the paper's), ``action``, ``reward`` and
+    ``window`` (below). ``reset(seed=s)`` makes the run of configuration seed s (the noise, H1's start): the same
+    seed gives the same episode.
+
+    ## Action Space
+
+    - ``sides`` (default): Box(b_low, b_high, (2,), float64): b_left, b_right, shared by every motor of a side;
+    - ``wheels``: Box(b_low, b_high, (motors,), float64): one b per motor;
+    - ``discrete``: Discrete(3): the paper's actions turn left, straight, turn right (H2's b_actions).
+
+    b_low and b_high are the H2 configuration's (0.5, 1.0). An action outside its space, of the wrong shape or not
+    finite raises ValueError (nothing is clipped silently).
+
+    ## Observation Space
+
+    Box((2 + motors,), float64), as hk_h2.policy.observation gives it to the graph's learned H2 (paradigm c):
+
+    | index | observation | range |
+    |---|---|---|
+    | 0 | the paper's goal angle (to the active goal, from the direction of motion) / 180 | [-1, 1] |
+    | 1 | the distance to the active goal, m | [0, inf) |
+    | 2 ... | the wheel sensors x^R, one per motor | (-inf, inf) |
+
+    ## Rewards
+
+    - ``paper`` (default): the paper's reward of the active goal's angle (hk_h2.task.angle_reward): +1 when the
+      goal was and is within reward_on_target degrees (3), -1 when it drifts further off beyond reward_drift (6),
+      else 0;
+    - ``progress``: the metres gained during the step towards the goal that was active when it began.
+
+    ## Starting State
+
+    Reset builds the world anew and runs the H1-only minute with b = 1; the first observation is of the step that
+    ends it (step 600 on the paper's schedule).
+
+    ## Episode End
+
+    Never terminated; truncated at the end of the window (``window``):
+
+    - ``normal`` (default): one of the paper's test windows (600 s) right after the H1-only minute;
+    - ``defect``: the same window with one motor inverted (the configuration's defect_motor) from its start. The
+      defect acts from the first step after reset: ``info["defect"]`` is false after reset and true from there on;
+    - ``run``: the configuration's whole schedule from the end of the H1-only minute, with its learning, tests
+      and defect time as they are.
+
+    ## Info
+
+    After reset and every step: ``step`` (control steps since the world was built), ``pose`` (x, y in m, yaw in
+    rad), ``wheel`` (x^R), ``active_goal`` (its index), ``reached`` (a dict: goals reached in the ``normal``
+    test, the ``defect`` test and ``other`` times, counted by the task's referee, hk_common.task, as in the
+    graph), ``defect`` (whether the defect is in force).
+    """
     metadata = {"render_modes": []}
 
     def __init__(self, config: ExperimentConfig | str | Path | None = None, action: str = "sides",

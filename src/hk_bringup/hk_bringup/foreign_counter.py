@@ -5,7 +5,7 @@ this process reads in the default partition instead, where the graph's own write
 digest of every message. At the end the supervisor counts as foreign each message that the run's bag does not
 hold (``foreign_messages``). Imports rclpy only when run.
 
-    python -m hk_bringup.foreign_counter OUT.json TOPIC [TOPIC ...]      (SIGINT or SIGTERM ends it)
+    .venv/bin/python -m hk_bringup.foreign_counter OUT.json TOPIC [TOPIC ...]      (SIGINT or SIGTERM ends it)
 """
 from __future__ import annotations
 

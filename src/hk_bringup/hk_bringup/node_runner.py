@@ -1,6 +1,6 @@
 """Runs one node of a graph description in a process of its own (what the supervisor starts for a `module:`).
 
-    python -m hk_bringup.node_runner TARGET --ros-args ...
+    .venv/bin/python -m hk_bringup.node_runner TARGET --ros-args ...
 
 TARGET is a dotted module name or the path of a .py file. The module's ``main()`` is called, with the ROS
 arguments in sys.argv where ``rclpy.init()`` reads them; a module without main() but with ``NODE`` (a Node class

@@ -1,6 +1,6 @@
-"""ROS 2 node of H2: the pose, x^R and the active goal (the task topic) of step k -> b_k (paradigms p, h, s) or
-the wheel commands (paradigm m), and its status. Q-tables are loaded from q_table_in at start and saved to
-q_table_out at shutdown."""
+"""ROS 2 node of H2: the pose, x^R and the active goal (the task topic) of step k -> b_k (the paradigms whose H2
+sets b) or the wheel commands (paradigm m: hk_common.paradigms), and its status. Q-tables are loaded from
+q_table_in at start and saved to q_table_out at shutdown."""
 from __future__ import annotations
 
 import numpy as np
