@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """A sweep on dask.distributed: every combination of the grid's values x paradigms x seeds, one run each.
 
-    python scripts/sweep.py config/paper.yaml --grid h1.eps=0.05,0.1,0.2 --seeds 1-10 [--paradigms p,h,m]
+    .venv/bin/python scripts/sweep.py config/paper.yaml --grid h1.eps=0.05,0.1,0.2 --seeds 1-10 [--paradigms p,h,m]
                             [--graph] [--scheduler tcp://HOST:8786] [--workers N] [--out DIR]
 
 A grid key is ``section.name`` (sections sim, task, h1, prepost, h2) or a name that only one section has; the
@@ -65,26 +65,34 @@ def write_results(path: Path, sweep: Sweep, grid, rows: dict[Task, dict]) -> Non
 
 
 def figure(path: Path, sweep: Sweep, grid, rows: dict[Task, dict]) -> None:
+    """Goals against each swept value: a series per paradigm and test, each offset a little along x so that none
+    hides another; legend outside the data."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    keys = [k for k, _ in grid] or ["(no grid)"]
-    fig, axes = plt.subplots(1, len(keys), figsize=(5 * len(keys), 3.8), squeeze=False)
+    keys = [k for k, _ in grid] or [None]
+    fig, axes = plt.subplots(1, len(keys), figsize=(5 * len(keys) + 2.2, 3.8), squeeze=False)
     paradigms = sorted({t.paradigm for t in sweep.tasks})
+    series = [(p, case) for p in paradigms for case in ("goals_normal", "goals_defect")]
+    offsets = np.linspace(-0.25, 0.25, len(series)) if len(series) > 1 else [0.0]
     for ax, key in zip(axes[0], keys):
         values = [v for k, vs in grid for v in vs if k == key] or [None]
-        for p, offset in zip(paradigms, np.linspace(-0.15, 0.15, len(paradigms))):
-            for case, marker in (("goals_normal", "o"), ("goals_defect", "s")):
-                goals = [[rows[t][case] for t in rows if t.paradigm == p and dict(t.values).get(key) == v]
-                         for v in values]
-                mean = [np.mean(g) if g else np.nan for g in goals]
-                std = [np.std(g) if g else np.nan for g in goals]
-                ax.errorbar(np.arange(len(values)) + offset, mean, yerr=std, marker=marker, capsize=3,
-                            label=f"{p}, {'normal' if case == 'goals_normal' else 'defective'} test")
-        ax.set_xticks(range(len(values)), [str(v) for v in values])
-        ax.set_xlabel(key)
+        for (p, case), offset in zip(series, offsets):
+            goals = [[rows[t][case] for t in rows if t.paradigm == p and dict(t.values).get(key) == v]
+                     for v in values]
+            mean = [np.mean(g) if g else np.nan for g in goals]
+            std = [np.std(g) if g else np.nan for g in goals]
+            ax.errorbar(np.arange(len(values)) + offset, mean, yerr=std, marker="o" if case == "goals_normal" else "s",
+                        capsize=3, ls="-" if len(values) > 1 else "",
+                        label=f"{p}, {'normal' if case == 'goals_normal' else 'defective'} test")
+        ax.set_xticks(range(len(values)), [str(v) for v in values] if key else ["the configuration's own"])
+        ax.set_xlim(-0.6, len(values) - 0.4)
+        ax.set_xlabel(key or "(no grid)")
         ax.set_ylabel("goals in the test (mean, sd over seeds)")
-        ax.legend(fontsize=7)
+    axes[0][-1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
+    cfg = sweep.config(sweep.tasks[0])
+    fig.suptitle(f"{cfg.sim.robot}, H1 {cfg.h1_controller}, H2 by paradigm; {len({t.seed for t in sweep.tasks})} "
+                 f"seeds per setting", fontsize=9)
     fig.tight_layout()
     tmp = path.with_suffix(".tmp.png")
     fig.savefig(tmp, dpi=110)

@@ -81,6 +81,17 @@ def summarize(cfg: ExperimentConfig, trace: np.ndarray, wall: float, complete: b
             "goals_outside_tests": reached["other"], **window_stats(cfg, trace)}
 
 
+def run_title(cfg: ExperimentConfig, swapped: dict[str, str] | None = None) -> str:
+    """What ran, for a figure's title: the body, H1, H2 (or the nodes swapped in for them, ``swapped``: node ->
+    what ran in its place), the paradigm and the seed."""
+    swapped = swapped or {}
+    h1_name = swapped.get("hk_h1", f"H1 {cfg.h1_controller}") if PARADIGMS[cfg.paradigm].framework else "no H1"
+    policy = PARADIGMS[cfg.paradigm].policy
+    h2_name = swapped.get("hk_h2", f"H2 {'Q-learning' if policy == 'q_learning' else policy.replace('_', ' ')}")
+    others = [f"{n} {m}" for n, m in sorted(swapped.items()) if n not in ("hk_h1", "hk_h2")]
+    return f"{', '.join([cfg.sim.robot, h1_name, h2_name, *others])}; paradigm {cfg.paradigm}, seed {cfg.seed}"
+
+
 def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summary: dict,
                   tables: list | None, write_config: bool = True, h1=None, swapped: dict | None = None) -> None:
     """config.yaml (every parameter), trajectory.csv (exact doubles), q_tables.json, h1_state.json (H1's
@@ -102,11 +113,7 @@ def write_run_dir(run_dir: Path, cfg: ExperimentConfig, trace: np.ndarray, summa
     if h1 is not None:
         save_state(run_dir / "h1_state.json", h1)
     a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
-    swapped = swapped or {}
-    h1_name = swapped.get("hk_h1", f"H1 {cfg.h1_controller}") if PARADIGMS[cfg.paradigm].framework else "no H1"
-    h2_name = swapped.get("hk_h2", f"H2 {PARADIGMS[cfg.paradigm].policy.replace('_', ' ')}")
-    others = [f"{n} {m}" for n, m in sorted(swapped.items()) if n not in ("hk_h1", "hk_h2")]
-    title = f"{', '.join([cfg.sim.robot, h1_name, h2_name, *others])}; paradigm {cfg.paradigm}, seed {cfg.seed}: "
+    title = f"{run_title(cfg, swapped)}: "
     if len(trace) > a:
         part = "" if len(trace) >= b else f" (to {len(trace) * cfg.sim.control_dt:.0f} s)"
         title += f"normal test{part}, {summary['goals_normal']} goals"

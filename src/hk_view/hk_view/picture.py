@@ -7,11 +7,12 @@ import math
 from pathlib import Path
 
 import numpy as np
-from matplotlib.patches import Circle, Polygon, Rectangle
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 from mcap.reader import make_reader
 
 from .decode import decode
-from .scene import ROBOT_FRAME, SCENE, TF, TRACE
+from .scene import RGBA, ROBOT_FRAME, SCENE, TF, TRACE
 
 
 def scene_at(mcap_file: Path, log_ns: int, namespace: str = "/hk"):
@@ -68,3 +69,9 @@ def draw_scene(ax, entities: dict, tf) -> None:
     ax.autoscale_view()
     ax.set_xlabel("x / m")
     ax.set_ylabel("y / m")
+    ax.legend(handles=[Patch(color=RGBA["wall"], label="wall, box"),
+                       Patch(color=RGBA["goal"], label="goal: reach circle"),
+                       Patch(color=RGBA["active goal"], label="the active goal"),
+                       Line2D([], [], color=RGBA["path"], lw=1.0, label="path, the last minute"),
+                       Patch(color=RGBA["body"], label="the robot (arrow: its heading)")],
+              loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=3, fontsize=7, frameon=False)

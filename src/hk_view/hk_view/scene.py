@@ -44,13 +44,11 @@ SCENE, TRACE, TF = "scene", "trace", "tf"
 SCHEMAS = {SCENE: SceneUpdate, TRACE: SceneUpdate, TF: FrameTransforms}     # topic -> its Foxglove message type
 WORLD_FRAME, ROBOT_FRAME = "world", "base_link"
 
-WALL = Color(r=0.55, g=0.55, b=0.6, a=1.0)
-GOAL = Color(r=0.45, g=0.45, b=0.45, a=0.25)
-ACTIVE_GOAL = Color(r=0.1, g=0.75, b=0.25, a=0.45)
-BODY = Color(r=0.85, g=0.45, b=0.1, a=1.0)
-LIMB = Color(r=0.15, g=0.15, b=0.15, a=1.0)          # wheels, legs
-PATH = Color(r=0.15, g=0.35, b=0.9, a=1.0)
-TEXT = Color(r=0.0, g=0.0, b=0.0, a=1.0)
+# The scene's colours (r, g, b, a): what the Foxglove messages carry and hk_view.picture's legend names.
+RGBA = {"wall": (0.55, 0.55, 0.6, 1.0), "goal": (0.45, 0.45, 0.45, 0.25), "active goal": (0.1, 0.75, 0.25, 0.45),
+        "body": (0.85, 0.45, 0.1, 1.0), "limb": (0.15, 0.15, 0.15, 1.0), "path": (0.15, 0.35, 0.9, 1.0),
+        "text": (0.0, 0.0, 0.0, 1.0)}
+WALL, GOAL, ACTIVE_GOAL, BODY, LIMB, PATH, TEXT = (Color(r=r, g=g, b=b, a=a) for r, g, b, a in RGBA.values())
 NO_TURN = Quaternion(x=0.0, y=0.0, z=0.0, w=1.0)
 
 
