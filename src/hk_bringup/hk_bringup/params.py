@@ -211,7 +211,8 @@ def load_experiment(path: str | Path | None = None, **overrides) -> ExperimentCo
         node_params[name] = {k: v for k, v in node_only.items() if k not in HELD}
         cls = _core_class(name, {**node_only, **values}, where)
         if name == "hk_sim":              # another body's keys: let pass, as the node does
-            values = {k: v for k, v in values.items() if k in {f.name for f in dataclasses.fields(cls)}}
+            fields = {f.name for f in dataclasses.fields(cls)}
+            values = {k: v for k, v in values.items() if k in fields}
         configs[name] = build(cls, values, f"{where}: node {name}", strict=True)
     if configs["hk_pre"] != configs["hk_post"]:
         raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration")
