@@ -22,9 +22,12 @@ from .bodies import BODIES, body_class
 PAPER_OBSTACLES = (-10.0, 0.0, 3.0, 2.0, 10.0, 0.0, 3.0, 2.0, 0.0, -10.0, 2.0, 3.0, 0.0, 10.0, 2.0, 3.0)
 
 
+DEFAULT_ROBOT = "nimm4"          # the paper's
+
+
 @dataclass(frozen=True)
 class SimConfig:
-    robot: str = param("nimm4", "the simulated body (hk_sim.bodies; nimm4: the paper's)", choices=tuple(BODIES),
+    robot: str = param(DEFAULT_ROBOT, "the simulated body (hk_sim.bodies; nimm4: the paper's)", choices=tuple(BODIES),
                        read_only=True)
     physics_dt: float = param(0.01, "physics step in s", lo=1e-4, hi=0.1)
     substeps: int = param(10, "physics steps per control step", lo=1, hi=1000)
@@ -55,14 +58,12 @@ class SimConfig:
     DISCRIMINATOR = "robot"         # the key that chooses the class (hk_common.config.build)
 
     def __new__(cls, *args, **kwargs):
-        if cls is SimConfig:
-            cls = sim_config_class(kwargs.get("robot", "nimm4"))
-        return super().__new__(cls)
+        return super().__new__(cls.resolve(kwargs) if cls is SimConfig else cls)
 
     @classmethod
     def resolve(cls, values) -> type:
         """The class of a configuration with these values: SimConfig joined with the named body's Params."""
-        return sim_config_class(values.get("robot", "nimm4"))
+        return sim_config_class(values.get("robot", DEFAULT_ROBOT))
 
     def __reduce__(self):
         # The joined classes are made at run time: a copy or a pickle is rebuilt from the values.
