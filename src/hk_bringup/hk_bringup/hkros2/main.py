@@ -38,11 +38,24 @@ def main(argv=None) -> int:
     import rclpy
     from rclpy._rclpy_pybind11 import RCLError
     from rclpy.executors import ExternalShutdownException
+    received: list[int] = []
+
+    def remember(signum, _frame):
+        # Ctrl-C and SIGTERM end a verb with ros2's status (its cli's: the signal number). Once rclpy runs, its own
+        # handler (which calls this one) shuts the context down and the verb's next spin ends; a KeyboardInterrupt
+        # raised here could land in a destructor, where Python ignores it, so the signal is remembered instead.
+        received.append(signum)
+        if not rclpy.ok():
+            raise KeyboardInterrupt
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, remember)
     try:
         return module.main(Graph(domain, args.timeout, expected), args) or 0
-    except KeyboardInterrupt:           # Ctrl-C: quietly, with the status ros2 gives (its cli: the signal number)
-        return signal.SIGINT
+    except KeyboardInterrupt:
+        return received[0] if received else signal.SIGINT
     except (ExternalShutdownException, RCLError):
+        if received:
+            return received[0]
         if rclpy.ok():
             raise
-        return signal.SIGTERM           # SIGTERM: rclpy shut the context down under the verb
+        return signal.SIGTERM           # rclpy shut the context down under the verb
