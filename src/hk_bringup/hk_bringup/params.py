@@ -80,6 +80,11 @@ class ExperimentConfig:
         return topic_table(self.motors, controller_class(self.h1_controller).internal_names(self.motors))
 
     @property
+    def learning_hold(self) -> int:
+        """hk_h1's learning hold (hk_h1.hold): steps H1 acts without learning after b changes; 0 unless set."""
+        return self.node_params.get("hk_h1", {}).get("learning_hold", 0)
+
+    @property
     def steps(self) -> int:
         return round(self.task.test_defect_end / self.sim.control_dt)
 

@@ -29,3 +29,6 @@ class H1NodeParams(NodeParams):
                             read_only=True)
     h1_state_out: str = param("", "where to save the controller's state at shutdown (empty: not saved)",
                               read_only=True)
+    learning_hold: int = param(0, "act without learning for this many steps after b changes (0: learn every step, "
+                               "the paper's framework; > 0: the node also subscribes to b; docs/generality.md)",
+                               lo=0, hi=1000, read_only=True)

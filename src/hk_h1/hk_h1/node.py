@@ -5,6 +5,8 @@ The `controller` parameter (fixed at start) picks the core from hk_h1.controller
 controller by default, or another of hk_h1.controllers; the node declares that controller's parameters.
 h1_state carries what the controller shows of itself (``internals``), named by its ``internal_names`` (the
 homeokinetic controller: its error E and the diagonals of its controller matrix C and model matrix A).
+With `learning_hold` > 0 the node also subscribes to b and acts without learning for that many steps after b
+changes (hk_h1.hold).
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from hk_common.topics import h1_state_layout
 
 from .controller import save_state
 from .controllers import CONTROLLERS, H1NodeParams
+from .hold import LearningHold
 
 
 class H1Node(HkNode):
@@ -30,14 +33,20 @@ class H1Node(HkNode):
         self.topics["h1_state"] = h1_state_layout(cls.internal_names(self.params.motors))
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
-        self.join = make_join(self.params.stepping, 1, self.act)
+        # With a learning hold the node also follows b: step k's sensors were divided by b_{k-1} (hk_h1.hold).
+        hold = self.params.learning_hold
+        self.hold = LearningHold(hold) if hold else None
+        self.join = make_join(self.params.stepping, 2 if hold else 1, self.act, offsets=[0, -1] if hold else None)
         self.subscribe("sensors_c", lambda step, x: self.reject_if(self.join.push(0, step, x)))
+        if hold:
+            self.subscribe("b", lambda step, b: self.reject_if(self.join.push(1, step, b)))
 
     def on_config(self, new_config, changes) -> None:
         self.controller.set_params(changes)
 
     def act(self, step: int, inputs) -> None:
-        y = self.controller.step(np.asarray(inputs[0]))
+        learns = self.hold is None or self.hold.learns(inputs[1])
+        y = (self.controller.step if learns else self.controller.step_no_learning)(np.asarray(inputs[0]))
         self.pub_motors.send(step, y)
         period = self.params.state_period
         if period > 0 and step % period == 0:

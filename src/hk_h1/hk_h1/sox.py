@@ -1,4 +1,4 @@
-"""Sox: the later standard homeokinetic controller of LpzRobots (LpzRobots' selforg/controller/sox.cpp), fully coupled.
+"""Sox: the later standard homeokinetic controller of LpzRobots (LpzRobots' selforg/controller/sox.cpp).
 
     y = tanh(C (x + creativity v_avg) + h)                     controller
     xi = x_t - (A y_{t-1} + b + S x_{t-1})                      forward model with a sensor branch S and bias b
@@ -9,6 +9,10 @@
     A += clip_0.1(eps_a xi (y + causeaware A^+ xi)^T) + clip_0.1(damping (I - A)^3), S and b by delta rules
 
 Only the plain pseudo-inverse (LpzRobots' pseudo = 0) and the linear error (Logarithmic off) are offered.
+
+With ``coupled = False`` A, C and S stay diagonal: one 1-D Sox per wheel, the way the paper wires its own H1 (four
+1-D channels). Inside the framework that is what keeps Sox rolling (docs/generality.md): fully coupled, it learns
+the framework's switching of b between the robot's sides as a coupling between them.
 """
 from __future__ import annotations
 
@@ -16,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hk_common.config import param
+from hk_common.config import ConfigError, param
 
 from .controller import Controller, DiagonalInternals
 from .homeokinetic import clipped
@@ -34,16 +38,20 @@ class SoxConfig:
     damping: float = param(1e-5, "pull of A, C, S, b toward their native values", lo=0.0, hi=1.0)
     extended_model: bool = param(True, "learn the sensor branch S of the model")
     init_feedback: float = param(1.0, "C starts as this times the identity", lo=0.0, hi=10.0)
+    coupled: bool = param(True, "fully coupled n x n A, C, S (LpzRobots' Sox); false: one 1-D Sox per sensor and "
+                          "motor (A, C, S diagonal)")
     buffersize: int = param(10, "learning starts after this many steps", lo=1, hi=100000)
 
 
 class Sox(DiagonalInternals, Controller):
     Config = SoxConfig
-    FIXED = ("init_feedback", "buffersize", "extended_model")
+    FIXED = ("init_feedback", "buffersize", "extended_model", "coupled")
 
     def __init__(self, sensors: int, motors: int, rng: np.random.Generator, config: SoxConfig | None = None):
         super().__init__(sensors, motors, rng, config)
         n, m, cfg = sensors, motors, self.config
+        if not cfg.coupled and n != m:
+            raise ConfigError(f"Sox: coupled = false needs one sensor per motor, got {n} sensors and {m} motors")
         self.A = np.eye(n, m)
         self.C = cfg.init_feedback * np.eye(m, n)
         self.S = 0.05 * np.eye(n) if cfg.extended_model else np.zeros((n, n))
@@ -99,6 +107,10 @@ class Sox(DiagonalInternals, Controller):
         dC = clipped(cfg.eps_c * (np.outer(mu, v_hat) - np.outer(eps_rel * y, x)), 0.05) + \
             clipped(d * (self.C_native - C) ** 3, 0.05)
         dh = clipped(cfg.eps_c * (cfg.harmony * mu - eps_rel * y), 0.05)
+        if not cfg.coupled:             # every matrix stays diagonal: the channels learn independently
+            dA, dC = np.diag(np.diag(dA)), np.diag(np.diag(dC))
+            if cfg.extended_model:
+                dS = np.diag(np.diag(dS))
         updates = (dA, dS, db, dC, dh)
         if not all(np.all(np.isfinite(u)) for u in updates):
             self.skipped += 1
