@@ -1,5 +1,7 @@
-# The paper's framework with H1 = Sox, LpzRobots' later homeokinetic controller (fully coupled), instead of the
-# authors' four 1-D channels. Swapping H1 is the one line `controller: sox`; the rest is the paper's experiment.
+# The paper's experiment with H1 = Sox, LpzRobots' later homeokinetic controller, steerable by the framework
+# (docs/generality.md). Every Sox parameter not listed is its published default (LpzRobots' selforg/controller/
+# sox.cpp); the two listed are measured to be needed: with Sox as published (`controller: sox` alone) H2 steers
+# it to no more than a goal or two in the framework.
 /**:
   ros__parameters:
     seed: 1
@@ -9,3 +11,9 @@
 /**/hk_h1:
   ros__parameters:
     controller: sox
+    # One 1-D Sox per wheel, as the paper wires its own H1. Fully coupled, Sox learns H2's switching of b between
+    # the robot's sides as a coupling between them and makes spinning in place its strongest mode.
+    coupled: false
+    # No learning in the 3 steps after b changes (the wheels take 2 to reach their new rates; Sox learns from the
+    # step before): the jumps of x^C while they do are the framework's, not the body's.
+    learning_hold: 3

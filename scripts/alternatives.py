@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Goals reached by the shipped alternatives beside the paper's framework, a few seeds each, batch runner.
 
-    .venv/bin/python scripts/alternatives.py         # seeds 1-3: p, H1 = sox, H1 = dep, H2 = steering rule (s),
-                                                     # H2 = the learned policy (c)
+    .venv/bin/python scripts/alternatives.py         # seeds 1-3: p, H2 = steering rule (s), H2 = the learned
+                                                     # policy (c)
     .venv/bin/python scripts/alternatives.py --variants s c --seeds 1 2 3 4 5 6 7 8 9 10
 
 Each variant is one config file of config/ (the full schedule of the paper); the table goes to stdout and to
@@ -22,8 +22,8 @@ from hk_bringup.batch import run_batch
 from hk_bringup.params import load_experiment
 
 ROOT = Path(__file__).resolve().parents[1]
-VARIANTS = {"p (paper: Q-learning over b, homeokinetic H1)": "paper.yaml", "H1 = Sox": "sox.yaml",
-            "H1 = DEP": "dep.yaml", "H2 = steering rule (s)": "steering.yaml",
+# (The other H1s, alone and in the framework over 10 seeds, are scripts/generality.py's.)
+VARIANTS = {"p (paper: Q-learning over b, homeokinetic H1)": "paper.yaml", "H2 = steering rule (s)": "steering.yaml",
             "H2 = learned linear policy (c)": "learned.yaml"}
 
 

@@ -14,14 +14,25 @@ like scripts/reproduce.py's.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from hk_bringup.experiments import QUICK, TABLE, goals, mann_whitney, mean_sd, median_run, run_all, spread, write_table
+from hk_bringup.experiments import (
+    QUICK,
+    TABLE,
+    add_run_arguments,
+    goals,
+    mann_whitney,
+    mean_sd,
+    median_run,
+    run_all,
+    seeds_of,
+    spread,
+    write_table,
+)
 from hk_bringup.gait import walk
 from hk_bringup.params import load_experiment
 from hk_bringup.results import columns, read_trace
@@ -42,12 +53,9 @@ def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", type=Path, default=ROOT / "config" / "hexapod.yaml")
     ap.add_argument("--out", type=Path, default=ROOT / "runs" / "hexapod")
-    ap.add_argument("--seeds", nargs="+", type=int, help="seeds (default 1..10; 1 2 with --quick)")
-    ap.add_argument("--jobs", type=int, default=os.cpu_count(), help="dask workers (default: one per core)")
-    ap.add_argument("--scheduler", help="run on this dask scheduler (tcp://HOST:8786) instead of a local cluster")
-    ap.add_argument("--quick", action="store_true", help="short schedule, two seeds unless --seeds is given")
+    add_run_arguments(ap)
     args = ap.parse_args(argv)
-    args.seeds = args.seeds or ([1, 2] if args.quick else list(range(1, 11)))
+    args.seeds = seeds_of(args)
     return args
 
 

@@ -64,6 +64,26 @@ def test_sox_model_learns_a_channel_that_is_wired_the_wrong_way_round():
     assert np.all(np.isfinite(c.C)) and c.skipped == 0
 
 
+def test_sox_in_channels_stays_diagonal_and_each_channel_learns_alone():
+    from hk_h1.sox import SoxConfig
+    channels = SoxConfig(coupled=False)
+    runs = []
+    for others in (0.02, 0.3):          # the same input on channel 0, other inputs on the rest
+        c, rng = Sox(4, 4, np.random.default_rng(0), channels), np.random.default_rng(1)
+        x, c00 = np.zeros(4), []
+        for _ in range(600):
+            y = c.step(x)
+            x = y + np.concatenate([[0.02], np.full(3, others)]) * rng.standard_normal(4)
+            x[0] = y[0] + 0.02 * np.sin(len(c00))
+            c00.append(c.C[0, 0])
+        for m in (c.A, c.C, c.S):
+            assert np.array_equal(m, np.diag(np.diag(m)))
+        runs.append(c00)
+    assert np.array_equal(runs[0], runs[1]) and np.ptp(runs[0]) > 0.01
+    with pytest.raises(ConfigError, match="one sensor per motor"):
+        Sox(6, 4, np.random.default_rng(0), channels)
+
+
 def test_steering_rule_slows_the_wheels_on_the_goals_side():
     nimm4 = ("fl", "fr", "rl", "rr")
     assert np.allclose(steering_b(0.0, 0.5, 45.0, nimm4), [1, 1, 1, 1])

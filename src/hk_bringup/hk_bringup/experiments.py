@@ -5,7 +5,9 @@ A row is a run's summary (hk_bringup.results): paradigm, seed, goals_normal, goa
 """
 from __future__ import annotations
 
+import argparse
 import csv
+import os
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +25,19 @@ QUICK = {"task": {"h1_only_end": 20.0, "constant_end": 60.0, "decay_end": 90.0, 
 # The columns of an experiment's results.csv, from each run's summary.
 TABLE = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect", "collisions_normal",
          "collisions_defect", "goals_outside_tests", "wall_s", "graph")
+
+
+def add_run_arguments(ap: argparse.ArgumentParser) -> None:
+    """The options of an experiment script's runs: --seeds (default 1..10, 1 2 with --quick; ``seeds_of``),
+    --jobs, --scheduler, --quick."""
+    ap.add_argument("--seeds", nargs="+", type=int, help="seeds (default 1..10; 1 2 with --quick)")
+    ap.add_argument("--jobs", type=int, default=os.cpu_count(), help="dask workers (default: one per core)")
+    ap.add_argument("--scheduler", help="run on this dask scheduler (tcp://HOST:8786) instead of a local cluster")
+    ap.add_argument("--quick", action="store_true", help="short schedule, two seeds unless --seeds is given")
+
+
+def seeds_of(args: argparse.Namespace) -> list[int]:
+    return args.seeds or ([1, 2] if args.quick else list(range(1, 11)))
 
 
 def run_all(runs: Sweep, scheduler: str | None, jobs: int | None) -> list[dict]:

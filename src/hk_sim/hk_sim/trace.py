@@ -65,11 +65,16 @@ def trace_legend(cfg: SimConfig, task: TaskConfig | None, color="tab:blue") -> l
 
 
 def plot_traces(path, cfg: SimConfig, traces: Sequence[tuple[str, np.ndarray]], task: TaskConfig | None = None,
-                suptitle: str | None = None) -> None:
-    """Write a PNG with one panel per (title, N x 2 positions) trace, side by side, the legend below them."""
+                suptitle: str | None = None, columns: int | None = None) -> None:
+    """Write a PNG with one panel per (title, N x 2 positions) trace, side by side in rows of ``columns`` (default:
+    all in one row), the legend below them."""
     n = max(1, len(traces))
-    fig, axes = plt.subplots(1, n, figsize=(4.6 * n, 5.4), squeeze=False)
-    for ax, (title, xy) in zip(axes[0], traces):
+    cols = min(n, columns or n)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 5.4 + 4.9 * (rows - 1)), squeeze=False)
+    for ax in axes.flat[len(traces):]:
+        ax.set_visible(False)
+    for ax, (title, xy) in zip(axes.flat, traces):
         draw_arena(ax, cfg, task)
         draw_trace(ax, xy)
         ax.set_title(textwrap.fill(title, 58), fontsize=9)
@@ -77,7 +82,7 @@ def plot_traces(path, cfg: SimConfig, traces: Sequence[tuple[str, np.ndarray]], 
         fig.suptitle(suptitle)
     handles = trace_legend(cfg, task)
     fig.legend(handles=handles, loc="lower center", ncol=3 if n == 1 else len(handles), fontsize=8, frameon=False)
-    fig.tight_layout(rect=(0, 0.11 if n == 1 else 0.06, 1, 1))
+    fig.tight_layout(rect=(0, 0.11 if n == 1 else 0.06 / rows, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -86,7 +91,7 @@ def plot_goals(path, groups: Sequence[tuple[str, np.ndarray]], title: str,
                reference: dict[str, float] | None = None, reference_label: str = "paper") -> None:
     """Write a PNG with a box plot of each (label, goals per run) group, every run a dot; ``reference`` marks a
     published figure for a label by a red bar. The legend says what box, line, whiskers and dots are."""
-    fig, ax = plt.subplots(figsize=(8.2, 4.4))
+    fig, ax = plt.subplots(figsize=(max(8.2, 3.0 + 0.6 * len(groups)), 4.4))      # room for every label
     ax.boxplot([g for _, g in groups], tick_labels=[label for label, _ in groups], showfliers=False, whis=(0, 100),
                medianprops={"color": "tab:orange"})
     rng = np.random.default_rng(0)                 # the dots' jitter only

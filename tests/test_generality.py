@@ -1,0 +1,89 @@
+"""Sox and DEP steered by the framework (config/sox.yaml, config/dep.yaml; docs/generality.md), and the script that
+tabulates every H1 alone and in the framework (scripts/generality.py)."""
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from graph_helpers import ROOT
+from hk_bringup.batch import Run, run_batch
+from hk_bringup.params import load_experiment
+
+pytestmark = pytest.mark.timeout(300)
+
+# The paper's schedule shortened: H1 alone for its minute, 4 min of learning, then two tests of 3 min each.
+SHORT = {"task": {"h1_only_end": 60.0, "constant_end": 240.0, "decay_end": 300.0, "test_normal_start": 300.0,
+                  "test_normal_end": 480.0, "test_defect_start": 490.0, "test_defect_end": 670.0,
+                  "training_goal_period": 50.0},
+         "sim": {"defect_time": 485.0}}
+
+
+def goals(config: str, paradigm: str, seeds=(1, 2)) -> int:
+    """Goals of both tests, summed over the seeds."""
+    total = 0
+    for seed in seeds:
+        cfg = load_experiment(ROOT / "config" / config, seed=seed, paradigm=paradigm).with_changes(**SHORT)
+        summary = run_batch(cfg)
+        total += summary["goals_normal"] + summary["goals_defect"]
+    return total
+
+
+@pytest.mark.parametrize("config", ["sox.yaml", "dep.yaml"])
+def test_each_steered_h1_reaches_goals_where_it_alone_does_not(config):
+    alone, steered = goals(config, "h"), goals(config, "p")
+    assert steered >= 2 * alone + 5, (alone, steered)
+
+
+def test_the_hold_keeps_h1_from_learning_only_in_the_steps_after_b_changes():
+    cfg = load_experiment(ROOT / "config" / "sox.yaml")
+    assert cfg.learning_hold == 3 and not cfg.h1.coupled
+    run, changes, frozen = Run(cfg), [], []
+    b_before = run.framework.prepost.b
+    for k in range(700):                          # H2 acts from step 600
+        c_before = run.framework.controller.C.copy()
+        run.step()
+        c_after = run.framework.controller.C
+        frozen.append(np.array_equal(c_before, c_after))
+        changes.append(not np.array_equal(run.framework.prepost.b, b_before))
+        b_before = run.framework.prepost.b
+    run.close()
+    changed_at = [k for k, c in enumerate(changes) if c]
+    assert changed_at and min(changed_at) >= 600
+    held = {k + d for k in changed_at for d in (1, 2, 3)}
+    assert all(frozen[k] for k in held if k < 700)
+    learned = [k for k in range(12, 700) if k not in held]        # (Sox learns from step 11 on)
+    assert not any(frozen[k] for k in learned)
+
+
+def test_the_papers_framework_has_no_hold_and_sox_as_published_is_fully_coupled():
+    from hk_h1.sox import SoxConfig
+    cfg = load_experiment(ROOT / "config" / "paper.yaml")
+    assert cfg.learning_hold == 0 and SoxConfig().coupled
+    run = Run(cfg)
+    assert run.hold is None
+    run.close()
+
+
+def test_the_script_runs_every_form_resumably_and_tabulates_it(tmp_path):
+    out = tmp_path / "generality"
+
+    def script():
+        return subprocess.run([sys.executable, str(ROOT / "scripts" / "generality.py"), "--quick", "--seeds", "1",
+                               "--forms", "sox", "dep_published", "--out", str(out)], capture_output=True,
+                              text=True, timeout=240)
+    first = script()
+    assert first.returncode == 0, first.stderr
+    with open(out / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert {(r["form"], r["paradigm"]) for r in rows} == {(f, p) for f in ("sox", "dep_published") for p in "hp"}
+    with open(out / "behaviour.csv", newline="") as f:
+        behaviour = list(csv.DictReader(f))
+    assert len(behaviour) == 4 and all(float(r["speed"]) >= 0 for r in behaviour)
+    assert "controller: dep" in (out / "configs" / "dep_published.yaml").read_text()
+    report = (out / "report.md").read_text()
+    assert "Sox, steerable" in report and "DEP as published" in report
+    assert (out / "goals.png").stat().st_size > 10_000
+    again = script()
+    assert again.returncode == 0 and again.stdout.count("2 already done") == 2
