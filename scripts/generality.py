@@ -204,12 +204,12 @@ def plot_mechanisms(path: Path, out: Path, seed: int = 1) -> None:
     plt.close(fig)
 
 
-def plot_form_traces(path: Path, args, results: dict[str, list[dict]]) -> None:
+def plot_form_traces(path: Path, sweeps: dict[str, Sweep], results: dict[str, list[dict]]) -> None:
     """The median run of every form in the normal test: alone (h) in the first row, in the framework (p) below."""
     panels, cfg = [], None
     for p in PARADIGMS:
         for form, rows in results.items():
-            runs = sweep(args, form)
+            runs = sweeps[form]
             row = median_run(rows, p, "normal")
             cfg = runs.config(Task((), p, row["seed"]))
             a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
@@ -266,10 +266,10 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     results, behaviours, table = {}, [], []
+    sweeps = {form: sweep(args, form) for form in args.forms}
     try:
-        for form in args.forms:
+        for form, runs in sweeps.items():
             print(f"{form}: {FORMS[form][0]}", flush=True)
-            runs = sweep(args, form)
             results[form] = run_all(runs, args.scheduler, args.jobs)
             behaviours += [behaviour(form, r, runs) for r in results[form]]
             table += [{"form": form, **r} for r in results[form]]
@@ -279,7 +279,7 @@ def main(argv=None) -> int:
     wall = time.perf_counter() - t0
     write_table(args.out / "results.csv", table, ("form", *TABLE))
     write_table(args.out / "behaviour.csv", behaviours, list(dict.fromkeys(k for r in behaviours for k in r)))
-    plot_form_traces(args.out / "traces.png", args, results)
+    plot_form_traces(args.out / "traces.png", sweeps, results)
     if HEXAPOD.exists() and not args.quick:
         results["CPG on the hexapod (docs/hexapod_results.csv)"] = hexapod_rows()
     groups = [(f"{FORMS[form][1] if form in FORMS else 'CPG'}\n{p}{mark}", goals(rows, p, case))
