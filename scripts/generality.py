@@ -118,11 +118,12 @@ def behaviour(form: str, run: dict, runs: Sweep) -> dict:
     if run["paradigm"] == "p":
         left, right = sides(cfg.motors)
         yaw = trace[:, COLUMN["yaw_rate"]] * direction          # positive: a turn to the left of the motion
+        left_right = np.abs(wheel[:, left].mean(axis=1)) / np.maximum(np.abs(wheel[:, right].mean(axis=1)), 1e-9)
+        actions = action_b(cfg.h2.b_actions, cfg.motors)
         for i, name in enumerate(("left", "straight", "right")):
-            action = np.all(factors == action_b(cfg.h2.b_actions, cfg.motors)[i], axis=1)
-            slow_fast = np.abs(wheel[:, left].mean(axis=1)) / np.maximum(np.abs(wheel[:, right].mean(axis=1)), 1e-9)
+            action = np.all(factors == actions[i], axis=1)
             row[f"share_{name}"] = action.mean()
-            row[f"left_right_{name}"] = float(np.median(slow_fast[action])) if action.any() else np.nan
+            row[f"left_right_{name}"] = float(np.median(left_right[action])) if action.any() else np.nan
             row[f"yaw_{name}"] = float(yaw[action].mean()) if action.any() else np.nan
     return row
 
