@@ -26,6 +26,7 @@ import numpy as np
 import yaml
 
 from hk_bringup.batch import Run
+from hk_bringup.behaviour import action_effects
 from hk_bringup.experiments import (
     TABLE,
     add_run_arguments,
@@ -39,12 +40,11 @@ from hk_bringup.experiments import (
     write_table,
 )
 from hk_bringup.params import QUICK, load_experiment
-from hk_bringup.results import COLUMN, STEP_COLUMNS, columns, motor_columns, read_trace
+from hk_bringup.results import STEP_COLUMNS, columns, motor_columns, read_trace
 from hk_bringup.sweep import Sweep, Task, tasks_of
 from hk_common.files import write_atomic
 from hk_common.schedule import Schedule
 from hk_common.topics import sides
-from hk_h2.goal_controller import action_b
 from hk_sim.trace import plot_goals, plot_traces
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -99,7 +99,7 @@ def behaviour(form: str, run: dict, runs: Sweep) -> dict:
     a, b = Schedule(cfg.task, cfg.sim.control_dt).windows["normal"]
     trace = read_trace(runs.run_dir(task) / "trajectory.csv")[a:b]
     speed = np.hypot(*columns(trace, "vx", "vy").T)
-    wheel, factors = motor_columns(trace, "wheel"), motor_columns(trace, "b")
+    wheel = motor_columns(trace, "wheel")
     direction = np.where(wheel.mean(axis=1) >= 0, 1.0, -1.0)
     reversed_ = direction[1:] != direction[:-1]
     minutes = len(trace) * cfg.sim.control_dt / 60
@@ -116,15 +116,7 @@ def behaviour(form: str, run: dict, runs: Sweep) -> dict:
            "moving": (speed > MOVING).mean(), "reversals_per_min": reversed_.sum() / minutes,
            "windows_rolled": rolled, "windows_oscillated": oscillated, "windows_stood": stood}
     if run["paradigm"] == "p":
-        left, right = sides(cfg.motors)
-        yaw = trace[:, COLUMN["yaw_rate"]] * direction          # positive: a turn to the left of the motion
-        left_right = np.abs(wheel[:, left].mean(axis=1)) / np.maximum(np.abs(wheel[:, right].mean(axis=1)), 1e-9)
-        actions = action_b(cfg.h2.b_actions, cfg.motors)
-        for i, name in enumerate(("left", "straight", "right")):
-            action = np.all(factors == actions[i], axis=1)
-            row[f"share_{name}"] = action.mean()
-            row[f"left_right_{name}"] = float(np.median(left_right[action])) if action.any() else np.nan
-            row[f"yaw_{name}"] = float(yaw[action].mean()) if action.any() else np.nan
+        row.update(action_effects(trace, cfg))
     return row
 
 

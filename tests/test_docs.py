@@ -16,7 +16,8 @@ TEXTS = sorted([ROOT / "README.md", *ROOT.glob("docs/*.md"), *ROOT.glob("scripts
                 *ROOT.glob("src/hk_*/hk_*/**/*.py")])
 # A marked list: "(`package.module.REGISTRY`: a, b, c)", the names in the registry's order.
 MARKED = re.compile(r"\(`(hk_\w+(?:\.\w+)+)`: ([^()]*)\)")
-REGISTRIES = ("hk_common.paradigms.PARADIGMS", "hk_h1.controllers.CONTROLLERS", "hk_sim.bodies.BODIES")
+REGISTRIES = ("hk_common.paradigms.PARADIGMS", "hk_h1.controllers.CONTROLLERS", "hk_sim.bodies.BODIES",
+              "hk_sim.defects.DEFECTS")
 
 
 def registry(path: str):

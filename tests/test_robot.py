@@ -180,3 +180,39 @@ def test_the_study_script_runs_h_p_and_m_resumably_and_tabulates_them(tmp_path):
     stamps = {p: (out / "runs" / f"{p}_s1" / "summary.json").stat().st_mtime_ns for p in robots.PARADIGMS}
     assert robots.main(args) == 0                                          # resumed: nothing run again
     assert stamps == {p: (out / "runs" / f"{p}_s1" / "summary.json").stat().st_mtime_ns for p in robots.PARADIGMS}
+    behaviour = (out / "behaviour.csv").read_text().splitlines()
+    assert behaviour[0].startswith("body,seed,share_left") and len(behaviour) == 2
+    assert "| straight |" in (out / "report.md").read_text()
+    with pytest.raises(SystemExit, match="its own --out"):      # another robot's runs are not mixed into these
+        robots.main([*args, "--robot", "wheel_friction=0.3"])
+
+
+def test_the_study_script_refuses_a_robot_parameter_the_robot_does_not_have(capsys):
+    import robots
+    for bad, says in ((["--robot", "wheel_fricton=0.3"], "wheel_fricton is no parameter of the MuJoCo robot"),
+                      (["--robot", "wheel_friction"], "give KEY=VALUE"), (["--factor", "0"], "must be positive")):
+        with pytest.raises(SystemExit):
+            robots.parse_args(bad)
+        assert says in capsys.readouterr().err
+
+
+def test_the_turn_response_compares_both_bodies_for_every_command_and_follows_the_robots_friction():
+    import robots
+    rows = robots.turning({})
+    assert [(r["body"], r["cmd_left"], r["cmd_right"]) for r in rows] == [
+        (body, *cmd) for cmd in robots.TURN_COMMANDS for body in ("hk_sim nimm4", "mujoco")]
+    assert all(np.isfinite([r["wheel_ratio"], r["yaw_rate"], r["speed"]]).all() for r in rows)
+    assert all(r["yaw_rate"] > 0 for r in rows)                               # the left side slower: a left turn
+    slippery = robots.turning({"wheel_friction": 0.3})
+    assert [r["yaw_rate"] for r in slippery if r["body"] == "hk_sim nimm4"] == [
+        r["yaw_rate"] for r in rows if r["body"] == "hk_sim nimm4"]
+    assert [r["yaw_rate"] for r in slippery if r["body"] == "mujoco"] != [
+        r["yaw_rate"] for r in rows if r["body"] == "mujoco"]
+
+
+def test_its_faults_are_the_simulators_by_name_and_strength():
+    from hk_mujoco.faults import BRAKE_GAIN as ROBOT_BRAKE
+    from hk_mujoco.faults import STRENGTHS
+    from hk_sim.defects import BRAKE_GAIN, DEFECTS
+    assert {n: (d.strength, None if d.strength is None else d.bounds) for n, d in DEFECTS.items()} == STRENGTHS
+    assert ROBOT_BRAKE == BRAKE_GAIN

@@ -18,7 +18,25 @@ class MujocoRobot:
         self.actuator = {j: self.model.actuator(j.removesuffix("_joint") + "_motor").id for j in self.joints}
         self.base = self.model.body("base_link").id
         self.free = self.model.joint("base").dofadr[0]
+        # The healthy values a fault scales (degrade): force limits, the wheels' and floor's friction, the mass.
+        wheel_bodies = {self.model.joint(j).bodyid[0] for j in self.joints}
+        self.gripping = [g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] in wheel_bodies
+                         or self.model.geom(g).name == "floor"]
+        m = self.model
+        self.healthy = (m.actuator_forcerange.copy(), m.geom_friction[self.gripping, 0].copy(),
+                        float(m.body_mass[self.base]), m.body_inertia[self.base].copy())
         mujoco.mj_forward(self.model, self.data)
+
+    def degrade(self, gains) -> None:
+        """A fault's physics (hk_mujoco.faults.Gains; HEALTHY restores them): each wheel actuator's force limit,
+        the wheels' and the floor's sliding friction (a contact takes the larger of its geoms', so the wheels' on
+        the floor scales with them) and the chassis' mass and inertia, each its healthy value times the gain."""
+        m, (forces, friction, mass, inertia) = self.model, self.healthy
+        m.actuator_forcerange[:] = forces
+        for joint, gain in gains.force.items():
+            m.actuator_forcerange[self.actuator[joint]] = forces[self.actuator[joint]] * gain
+        m.geom_friction[self.gripping, 0] = friction * gains.friction
+        m.body_mass[self.base], m.body_inertia[self.base] = mass * gains.mass, inertia * gains.mass
 
     @property
     def time(self) -> float:

@@ -4,7 +4,8 @@ needs on them. Imports no rclpy.
 
 Units: a motor command y^R in [-1, 1] and a wheel reading x^R are wheel rates divided by ``max_wheel_rate``
 (rad/s), with each joint's sign applied, as the simulated bodies sense and drive their wheels. The defect, from its
-time on, inverts the chosen motor's command and its reading, where swapped wiring would.
+time on, scales or inverts the chosen motors' commands and readings, where swapped wiring or a faulty encoder would
+(hk_sim.defects; the defects of the robot's physics are the robot's own).
 """
 from __future__ import annotations
 
@@ -12,6 +13,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from hk_common.config import ConfigError
+from hk_sim.defects import DEFECTS, Fault, fault
 
 
 class BadInput(ValueError):
@@ -51,12 +55,21 @@ class Wheels:
         return self.signs * np.asarray(command, dtype=float) * self.max_rate
 
 
-def invert(values, motor: int, on: bool) -> np.ndarray:
-    """``values`` with motor ``motor``'s entry negated while the defect is ``on``."""
+def bridge_fault(cfg) -> Fault:
+    """The defect of ``cfg`` (a SimConfig) as the bridge makes it: on what it forwards, each motor's command and
+    reading times a gain. A defect with more to it (a brake, a torque, the floor, the body, the noise) belongs to the
+    robot itself (hk_mujoco has them all): ConfigError naming it."""
+    forwarded = [n for n, d in DEFECTS.items() if not d.physical and d.where in ("motor", "encoder")]
+    if cfg.defect not in forwarded:
+        raise ConfigError(f"'defect' = {cfg.defect!r} is not in what the bridge forwards: it can give "
+                          f"{', '.join(forwarded)}; give this one to the robot (hk_mujoco's 'defect' parameter)")
+    return fault(cfg.defect, cfg.defect_motor, cfg.defect_strength, cfg.motors)
+
+
+def with_gains(values, gains, on: bool) -> np.ndarray:
+    """``values`` times ``gains`` (a motor each) while the defect is ``on``."""
     out = np.array(values, dtype=float)
-    if on:
-        out[motor] = -out[motor]
-    return out
+    return out * np.asarray(gains) if on else out
 
 
 class Limiter:

@@ -27,7 +27,17 @@ from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
 from hk_sim.config import SimConfig
 
-from .bridge import BadInput, Limiter, PoseDifferencer, Wheels, forward_values, invert, pose_from_odometry, twist
+from .bridge import (
+    BadInput,
+    Limiter,
+    PoseDifferencer,
+    Wheels,
+    bridge_fault,
+    forward_values,
+    pose_from_odometry,
+    twist,
+    with_gains,
+)
 from .config import BridgeParams
 
 RELIABLE = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=10)
@@ -43,6 +53,7 @@ class RobotBridge(HkNode):
             if len(p.joints) != len(p.motors):
                 raise ConfigError(f"'joints' must name one joint per motor {list(p.motors)}, got {list(p.joints)}")
             self.task.check_inside(self.config.arena_size / 2)
+            self.fault = bridge_fault(self.config)
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
         self.wheels = Wheels(p.joints, p.signs, p.max_wheel_rate, p.ignored_joints)
@@ -189,7 +200,7 @@ class RobotBridge(HkNode):
             self.report_now()
             return
         k, on = self.step, self.defect(self.step)
-        x = invert(self.reading, self.config.defect_motor, on)
+        x = with_gains(self.reading, self.fault.reading_gain, on)
         self.pub_wheels.send(k, x)
         values = [k * self.config.control_dt, *self.pose.values(), 0.0, float(on)]   # (contact: not known)
         self.pub_pose.send(k, values)
@@ -205,7 +216,7 @@ class RobotBridge(HkNode):
         self.command_wall = self.wall_now()
         if self.estop or (0 < self.params.max_steps <= self.step):
             return
-        rates = self.wheels.rates(invert(command, self.config.defect_motor, self.defect(step)))
+        rates = self.wheels.rates(with_gains(command, self.fault.command_gain, self.defect(step)))
         dt = self.command_wall - self.sent_wall if self.sent_wall is not None else self.config.control_dt
         self.sent_wall = self.command_wall
         self.stopped_for = ""

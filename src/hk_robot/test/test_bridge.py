@@ -11,12 +11,14 @@ from hk_robot.bridge import (
     Limiter,
     PoseDifferencer,
     Wheels,
+    bridge_fault,
     forward_values,
-    invert,
     pose_from_odometry,
     twist,
+    with_gains,
 )
 from hk_robot.config import BridgeParams
+from hk_sim.config import SimConfig
 
 JOINTS = ("fl_joint", "fr_joint", "rl_joint", "rr_joint")
 MOTORS = ("fl", "fr", "rl", "rr")
@@ -45,8 +47,25 @@ def test_a_bad_joint_state_is_refused_with_its_reason(names, velocities, reason)
 def test_a_command_is_a_wheel_rate_with_the_joints_sign_and_the_defect_inverts_one_motor():
     wheels = Wheels(JOINTS, (1.0, -1.0, 1.0, -1.0), max_rate=15.0)
     assert np.array_equal(wheels.rates([1.0, 1.0, -0.5, 0.0]), [15.0, -15.0, -7.5, -0.0])
-    assert np.array_equal(invert([0.5, 0.5, 0.5, 0.5], 1, True), [0.5, -0.5, 0.5, 0.5])
-    assert np.array_equal(invert([0.5, 0.5, 0.5, 0.5], 1, False), [0.5, 0.5, 0.5, 0.5])
+    gains = bridge_fault(SimConfig(defect_time=0.0)).command_gain                # the paper's: motor 1 inverted
+    assert np.array_equal(with_gains([0.5, 0.5, 0.5, 0.5], gains, True), [0.5, -0.5, 0.5, 0.5])
+    assert np.array_equal(with_gains([0.5, 0.5, 0.5, 0.5], gains, False), [0.5, 0.5, 0.5, 0.5])
+
+
+@pytest.mark.parametrize("defect, command, reading", [("invert_side", (1, -1, 1, -1), (1, -1, 1, -1)),
+                                                       ("encoder_scaled", (1, 1, 1, 1), (1, 0.5, 1, 1)),
+                                                       ("encoder_stuck", (1, 1, 1, 1), (1, 0, 1, 1))])
+def test_the_bridge_forwards_the_defects_of_wiring_and_encoders(defect, command, reading):
+    f = bridge_fault(SimConfig(defect=defect))
+    assert (f.command_gain, f.reading_gain) == (command, reading)
+
+
+@pytest.mark.parametrize("defect", ["stuck_wheel", "weak_motor", "floor_friction", "heavy_chassis", "sensor_noise"])
+def test_the_bridge_refuses_a_defect_of_the_robots_physics_naming_what_it_can_do(defect):
+    with pytest.raises(ConfigError, match=f"'defect' = '{defect}' is not in what the bridge forwards: it can give "
+                                          "invert, invert_side, encoder_scaled, encoder_stuck; give this one to the "
+                                          "robot"):
+        bridge_fault(SimConfig(defect=defect))
 
 
 def test_the_limiter_clamps_the_rate_and_the_acceleration_but_stops_at_once():

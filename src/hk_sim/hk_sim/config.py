@@ -16,6 +16,8 @@ from hk_common.config import ConfigError, as_dict, build, param
 from hk_common.node_params import NodeParams
 
 from .bodies import BODIES, body_class
+from .defects import DEFECTS, PAPER_DEFECT
+from .defects import check as check_defect
 
 # The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
 # centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
@@ -51,9 +53,14 @@ class SimConfig:
     noise_strength: float = param(0.05, "coloured sensor noise strength sigma (0 = exact)", lo=0.0, hi=10.0)
     noise_tau: float = param(0.1, "noise colour: n += sqrt(tau) sigma U(-1,1) - tau n", lo=0.0, hi=1.0,
                              lo_open=True)
-    defect_time: float = param(-1.0, "time in s from which the defect_motor is inverted; negative = never")
-    defect_motor: int = param(1, "index of the motor the defect inverts, command and sensor, in the body's motor "
-                              "order (nimm4: 1 FR; hexapod: 1 the front right leg's swing)", lo=0)
+    defect_time: float = param(-1.0, "time in s from which the defect is in force; negative = never")
+    defect: str = param(PAPER_DEFECT, "the defect (hk_sim.defects, docs/defects.md; invert: the paper's, the "
+                        "defect_motor's command and reading inverted)", choices=tuple(DEFECTS), read_only=True)
+    defect_motor: int = param(1, "index of the motor the defect acts on (or whose side it acts on), in the body's "
+                              "motor order (nimm4: 1 FR; hexapod: 1 the front right leg's swing)", lo=0)
+    defect_strength: float = param(0.0, "the defect's strength where it has one (weak_motor, encoder_scaled, "
+                                   "floor_friction: a fraction; heavy_chassis, sensor_noise: a factor); 0 = the "
+                                   "defect's own (0.5, 3, 5)", lo=0.0)
 
     DISCRIMINATOR = "robot"         # the key that chooses the class (hk_common.config.build)
 
@@ -103,6 +110,11 @@ class SimConfig:
         if self.defect_motor >= len(self.motors):
             raise ConfigError(f"'defect_motor' = {self.defect_motor} is no motor of the {self.robot} (0.."
                               f"{len(self.motors) - 1})")
+        check_defect(self.defect, self.defect_motor, self.defect_strength, self.motors)
+        lacking = DEFECTS[self.defect].physical - body_class(self.robot).DEGRADABLE
+        if lacking:
+            raise ConfigError(f"'defect' = {self.defect!r} changes the body's {', '.join(sorted(lacking))}, which "
+                              f"the {self.robot} does not model")
         half = self.arena_size / 2
         if abs(self.start_x) >= half or abs(self.start_y) >= half:
             raise ConfigError(f"'start_x/start_y': the start at ({self.start_x:g}, {self.start_y:g}) lies outside "

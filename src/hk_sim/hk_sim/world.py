@@ -16,6 +16,7 @@ from .arena import build_arena
 from .bodies import body_class
 from .bullet import p
 from .config import SimConfig
+from .defects import HEALTHY, fault
 from .noise import ColouredNoise
 
 
@@ -33,7 +34,7 @@ class Observation:
     pose: np.ndarray         # x, y in m, yaw in rad (world frame, exact)
     velocity: np.ndarray     # vx, vy in m/s (world frame), yaw rate in rad/s (exact)
     contact: bool            # the robot touches a wall or an obstacle
-    defect: bool             # the motor defect is in force
+    defect: bool             # the defect is in force
     joints: tuple = ((), (), ())    # each motor's joint position (rad), velocity (rad/s) and motor torque (N m):
                                     # the truth, before the defect and the noise
 
@@ -68,7 +69,8 @@ class Simulator:
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         self.body_class = body_class(self.cfg.robot)
         self.motors = self.body_class.MOTORS
-        self._defect_sign = [-1.0 if i == self.cfg.defect_motor else 1.0 for i in range(len(self.motors))]
+        self.fault = fault(self.cfg.defect, self.cfg.defect_motor, self.cfg.defect_strength, self.motors)
+        self._degraded = False
         self.body = None
         self.robot = self.ground = -1
         self.step_count = 0
@@ -87,16 +89,21 @@ class Simulator:
         self.robot = self.body.id
         self.noise = ColouredNoise(len(self.motors), cfg.noise_strength, cfg.noise_tau, np.random.default_rng(seed))
         self.step_count = 0
+        self._degraded = False
         return self._observe(self._defect_active())
 
     def step(self, commands) -> Observation:
         """Apply motor commands in [-1, 1] (clipped; in the body's motor order, Nimm4: FL, FR, RL, RR) for one
-        control step. The defect inverts one motor's command and its sensor."""
+        control step. From defect_time the defect acts (hk_sim.defects): on the commands, the readings, the
+        noise, and once, as it starts, on the body."""
         if self.body is None:
             raise RuntimeError("Simulator.step: reset(seed) it first")
         cmd = check_commands(commands, self.motors)
         defect = self._defect_active()
-        self.body.actuate([c * s for c, s in zip(cmd, self._defect_sign)] if defect else cmd)
+        if defect != self._degraded:            # the body as the defect leaves it, or (defect_time moved) back
+            self.body.degrade(self.fault if defect else HEALTHY)
+            self._degraded = defect
+        self.body.actuate([c * g for c, g in zip(cmd, self.fault.command_gain)] if defect else cmd)
         self.step_count += 1
         return self._observe(defect)
 
@@ -123,8 +130,8 @@ class Simulator:
         c = self.client
         states = self.body.read()
         sensed = self.body.sense(states)
-        wheel = np.array([v * sign for v, sign in zip(sensed, self._defect_sign)] if defect else sensed)
-        wheel += self.noise.sample()
+        wheel = np.array([v * g for v, g in zip(sensed, self.fault.reading_gain)] if defect else sensed)
+        wheel += self.noise.sample() * self.fault.noise_gain if defect else self.noise.sample()
         (x, y, _), orn = p.getBasePositionAndOrientation(self.robot, physicsClientId=c)
         (vx, vy, _), (_, _, wz) = p.getBaseVelocity(self.robot, physicsClientId=c)
         yaw = math.atan2(2.0 * (orn[3] * orn[2] + orn[0] * orn[1]), 1.0 - 2.0 * (orn[1] ** 2 + orn[2] ** 2))

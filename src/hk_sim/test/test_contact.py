@@ -93,8 +93,8 @@ def _forces_by_forward_kinematics(sim):
         if link >= 0:
             g = np.cross(axle, d)
             f1, f2, _ = solve_wheel(u @ t1, u @ t2, g @ t1, g @ t2, contacts.targets[link] - rates[link],
-                                    contacts.wheel.slip, contacts.wheel.mu * fn, contacts.max_torque, contacts.dt,
-                                    contacts.inertia)
+                                    contacts.wheel.slip, contacts.wheel.mu * fn, contacts.max_torques[link],
+                                    contacts.dt, contacts.inertia)
         else:
             cap = contacts.body.mu * fn
             f1, f2 = (float(np.clip(-(u @ t) / contacts.body.slip, -cap, cap)) for t in (t1, t2))

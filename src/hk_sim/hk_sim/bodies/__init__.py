@@ -40,7 +40,9 @@ class Body(Protocol):
     ``actuate(commands)`` takes one command in [-1, 1] per motor (in MOTORS order, the defect already applied) and
     steps the physics through one control step; ``read()`` returns the motors' joint states (pybullet's: position,
     velocity, reaction, motor torque) and ``sense(states)`` one raw sensor value per motor from them (before the
-    defect and the noise, which the simulator adds alike for every body). ``id`` is the pybullet body.
+    defect and the noise, which the simulator adds alike for every body). ``degrade(fault)`` makes a defect's
+    physical part (hk_sim.defects.Fault: torque, floor, mass), once, as it starts; DEGRADABLE names the parts the
+    body models (a defect that needs another is refused). ``id`` is the pybullet body.
     """
     MOTORS: ClassVar[tuple[str, ...]]       # the motor names (the last letter, l or r, is the side for H2)
     Params: ClassVar[type]                  # the body's parameters: a frozen dataclass of param() fields
@@ -48,6 +50,7 @@ class Body(Protocol):
     LENGTH: ClassVar[float]                 # its length along x, m
     TOP: ClassVar[float]                    # the height of its top above the ground, m (where a viewer's arrow goes)
     CONTACT_BREAKING_THRESHOLD: ClassVar[float]     # Bullet's, for the world it is built in, m
+    DEGRADABLE: ClassVar[frozenset]         # of "brake", "torque", "floor", "mass" (hk_sim.defects)
     id: int
 
     def __init__(self, client: int, cfg) -> None:
@@ -58,6 +61,8 @@ class Body(Protocol):
     def read(self) -> list: ...
 
     def sense(self, states) -> list[float]: ...
+
+    def degrade(self, fault) -> None: ...
 
     @classmethod
     def parts(cls) -> list[Part]: ...
@@ -90,7 +95,7 @@ def body_class(name: str) -> type[Body]:
 
 def _checked(name: str, cls) -> type:
     missing = [a for a in ("MOTORS", "Params", "RIDE_HEIGHT", "LENGTH", "TOP", "CONTACT_BREAKING_THRESHOLD",
-                           "actuate", "read", "sense", "parts", "urdf") if not hasattr(cls, a)]
+                           "DEGRADABLE", "actuate", "read", "sense", "degrade", "parts", "urdf") if not hasattr(cls, a)]
     if missing:
         raise TypeError(f"body {name!r} ({cls.__qualname__}) lacks {', '.join(missing)} of the Body protocol")
     motors = cls.MOTORS

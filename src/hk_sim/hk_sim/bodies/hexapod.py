@@ -101,12 +101,14 @@ class Hexapod:
     LENGTH = BODY_SIZE[0]
     TOP = RIDE_HEIGHT + BODY_SIZE[2] / 2
     CONTACT_BREAKING_THRESHOLD = 0.02       # Bullet's default
+    DEGRADABLE = frozenset({"torque", "mass"})      # the defects' physical parts it models
 
     def __init__(self, client: int, cfg):
         self.client, self.substeps = client, cfg.substeps
         self.id = build_hexapod(client, cfg.start_x, cfg.start_y, cfg.start_yaw)
         self.joints = list(JOINT_INDICES)
         self.ranges = [cfg.swing_range] * len(LEGS) + [cfg.lift_range] * len(LEGS)
+        self.servo_torque, self.mass_gain = cfg.servo_torque, 1.0
         self.forces = [cfg.servo_torque] * len(self.joints)
         self._hold([0.0] * len(self.joints))
 
@@ -115,6 +117,14 @@ class Hexapod:
         p.setJointMotorControlArray(self.id, self.joints, p.POSITION_CONTROL,
                                     targetPositions=[c * r for c, r in zip(commands, self.ranges)],
                                     forces=self.forces, physicsClientId=self.client)
+
+    def degrade(self, fault) -> None:
+        """A defect's physical part (hk_sim.defects.Fault; HEALTHY restores the body): the servos' torque and the
+        body's mass, each its healthy value times the fault's gain."""
+        self.forces = [self.servo_torque * g for g in fault.torque_gain or (1.0,) * len(self.joints)]
+        if fault.mass_gain != self.mass_gain:
+            self.mass_gain = fault.mass_gain
+            bullet.p.changeDynamics(self.id, -1, mass=BODY_MASS * fault.mass_gain, physicsClientId=self.client)
 
     def actuate(self, commands: list[float]) -> None:
         self._hold(commands)

@@ -151,7 +151,9 @@ class SlipContacts:
                  max_torque: float, inertia: float):
         self.client, self.robot, self.offsets = client, robot, tuple(tuple(map(float, o)) for o in offsets)
         self.wheels = len(self.offsets)
-        self.wheel, self.body, self.dt, self.max_torque, self.inertia = wheel, body, dt, max_torque, inertia
+        self.wheel, self.body, self.dt, self.inertia = wheel, body, dt, inertia
+        self.max_torques = [max_torque] * self.wheels       # each wheel's (a defect may weaken one)
+        self.floor_mu = wheel.mu                            # the wheels' on the floor (a defect may lower it)
         self._joints = list(range(self.wheels))
         p = bullet.p
         for link in range(-1, self.wheels):
@@ -163,7 +165,7 @@ class SlipContacts:
         self.targets = list(rates)
         p = bullet.p
         p.setJointMotorControlArray(self.robot, self._joints, p.VELOCITY_CONTROL, targetVelocities=self.targets,
-                                    forces=[self.max_torque] * self.wheels, physicsClientId=self.client)
+                                    forces=self.max_torques, physicsClientId=self.client)
 
     def apply(self) -> None:
         """Apply the tangential contact forces for the next physics step."""
@@ -176,8 +178,9 @@ class SlipContacts:
         rates = p.getJointStates(robot, self._joints, physicsClientId=c)
         m0, m1, m2, m3, m4, m5, m6, m7, m8 = p.getMatrixFromQuaternion(orn)     # the base's rotation, row-major
         ax, ay, az = m1, m4, m7                                 # the axle: the body's y axis in the world
-        wheel, targets, offsets, max_torque, dt, inertia = (self.wheel, self.targets, self.offsets, self.max_torque,
-                                                            self.dt, self.inertia)
+        wheel, targets, offsets, max_torques, dt, inertia = (self.wheel, self.targets, self.offsets,
+                                                             self.max_torques, self.dt, self.inertia)
+        floor_mu = self.floor_mu
         # What the model needs of a wheel follows from the base's state and the joint rate: its centre is at R o
         # from the base (o its offset), it spins at q about the axle on top of the base's rotation. (This equals
         # Bullet's forward kinematics to 1e-14 and saves reading it.) With r the contact point from the base and
@@ -197,15 +200,15 @@ class SlipContacts:
             ux = vx + (wy * rz - wz * ry) + q * gx
             uy = vy + (wz * rx - wx * rz) + q * gy
             if n == _UP:        # on the floor the friction directions are -y and +x (friction_directions)
-                f1, f2, _ = solve_wheel(-uy, ux, -gy, gx, targets[link] - q, wheel.slip, wheel.mu * normal_force,
-                                        max_torque, dt, inertia)
+                f1, f2, _ = solve_wheel(-uy, ux, -gy, gx, targets[link] - q, wheel.slip, floor_mu * normal_force,
+                                        max_torques[link], dt, inertia)
                 p.applyExternalForce(robot, link, (f2, -f1, 0.0), point, p.WORLD_FRAME, physicsClientId=c)
                 continue
             gz = ax * ry - ay * rx - (m6 * oz - m8 * ox)
             u, g = (ux, uy, vz + (wx * ry - wy * rx) + q * gz), (gx, gy, gz)
             t1, t2 = friction_directions(n)
             f1, f2, _ = solve_wheel(_dot(u, t1), _dot(u, t2), _dot(g, t1), _dot(g, t2), targets[link] - q,
-                                    wheel.slip, wheel.mu * normal_force, max_torque, dt, inertia)
+                                    wheel.slip, wheel.mu * normal_force, max_torques[link], dt, inertia)
             self._push(link, point, f1, f2, t1, t2)
 
     def _apply_chassis(self, point, n, normal_force, u) -> None:
@@ -256,6 +259,7 @@ class WheeledBody:
     # wheel drags two or three stale, unloaded points along with the loaded one; at 1 mm it has the one point that
     # ODE's sphere-plane collision gives, and every read of the contacts costs a third.
     CONTACT_BREAKING_THRESHOLD = 0.001
+    DEGRADABLE = frozenset({"brake", "torque", "floor", "mass"})     # the defects' physical parts it models
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -265,6 +269,7 @@ class WheeledBody:
 
     def __init__(self, client: int, cfg):
         self.client, self.substeps, self.speed = client, cfg.substeps, cfg.wheel_speed
+        self.max_torque, self.mass_gain = cfg.max_torque, 1.0
         self.id = self._build(client, cfg.start_x, cfg.start_y, cfg.start_yaw)
         self.joints = list(range(len(self.MOTORS)))
         self.contacts = SlipContacts(client, self.id, self.WHEEL_OFFSETS, wheel=Surface(
@@ -299,6 +304,17 @@ class WheeledBody:
         # Damping is a property of the whole body (pybullet ignores the call when it is given for a link).
         p.changeDynamics(robot, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
         return robot
+
+    def degrade(self, fault) -> None:
+        """A defect's physical part (hk_sim.defects.Fault; HEALTHY restores the body): the motors' torque limits,
+        the floor's friction and the chassis' mass, each its healthy value times the fault's gain. (A stuck wheel is
+        its command held at 0: the motor brakes it.)"""
+        contacts, n = self.contacts, len(self.MOTORS)
+        contacts.max_torques = [self.max_torque * g for g in fault.torque_gain or (1.0,) * n]
+        contacts.floor_mu = contacts.wheel.mu * fault.floor_gain
+        if fault.mass_gain != self.mass_gain:
+            self.mass_gain = fault.mass_gain
+            bullet.p.changeDynamics(self.id, -1, mass=self.BODY_MASS * fault.mass_gain, physicsClientId=self.client)
 
     def actuate(self, commands: list[float]) -> None:
         """The wheel motors hold their target rates, each within its torque limit, with every contact's friction
