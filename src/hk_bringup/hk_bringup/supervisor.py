@@ -28,7 +28,7 @@ import numpy as np
 import yaml
 
 from hk_common.config import ConfigError
-from hk_common.discovery import PROFILE, PROFILE_VARIABLES, configure_discovery
+from hk_common.discovery import DISCOVERY_VARIABLES, PROFILE, PROFILE_VARIABLES, configure_discovery
 from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
@@ -53,6 +53,7 @@ from .graph import (
     provenance,
 )
 from .params import ExperimentConfig, check_declared
+from .process_state import kept
 from .processes import DomainLock, GraphError, NodeProcesses, die_with_parent
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
 from .recorder import (
@@ -179,13 +180,16 @@ class Supervisor:
             raise self.recorder.error           # the bag could not be written (run_graph.py says which file)
 
     def run(self) -> dict:
+        """The run, start to outputs; the process's environment and signal handlers are as before after it."""
+        with kept(("ROS_DOMAIN_ID", *DISCOVERY_VARIABLES)):
+            return self._run()
+
+    def _run(self) -> dict:
         lock = DomainLock(self.domain_id, self.run_dir)
         os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "logs").mkdir(exist_ok=True)
-        # The run's own DDS partition: only the graph's traffic reaches its nodes, recorder and supervisor. (The
-        # variables are restored at the end, for what this process starts later.)
-        profile_before = {v: os.environ.get(v) for v in PROFILE_VARIABLES}
+        # The run's own DDS partition: only the graph's traffic reaches its nodes, recorder and supervisor.
         self.run_id = run_partition()
         isolated = configure_discovery(partition=self.run_id, profile_dir=self.run_dir, topics=[
             *(f"{self.namespace}/{t}" for t in self.topics), *(() if self.robot else (CLOCK,)), PARAMETER_EVENTS,
@@ -246,11 +250,6 @@ class Supervisor:
             if node is not None:
                 node.destroy_node()
             rclpy.try_shutdown()
-            for variable, value in profile_before.items():
-                if value is None:
-                    os.environ.pop(variable, None)
-                else:
-                    os.environ[variable] = value
             lock.release()
             summary = self.write_outputs(time.perf_counter() - t0, complete)
         return summary

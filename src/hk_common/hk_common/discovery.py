@@ -18,6 +18,7 @@ from xml.sax.saxutils import escape
 
 PROFILE = Path(__file__).with_name("fastdds_profile.xml")
 PROFILE_VARIABLES = ("FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE")   # Fast DDS 2.x, 3.x
+DISCOVERY_VARIABLES = ("ROS_AUTOMATIC_DISCOVERY_RANGE", *PROFILE_VARIABLES)     # what configure_discovery sets
 _PARTITION = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 
 
