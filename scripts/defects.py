@@ -39,6 +39,10 @@ LABELS = {("hk", "h"): "h", ("hk", "p"): "p", ("hk", "m"): "m", ("dep", "p"): "D
 KEEPS = 0.8                 # the share of its normal goals p should keep (the issue's target)
 COLUMNS = ("form", "paradigm", "defect", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect",
            "collisions_normal", "collisions_defect", "wall_s")
+# Changes of the framework itself (not of what H2 knows of the defect) tried where p lost more than a fifth: name ->
+# (what it is, the sections' changes).
+VARIANTS = {"strong_b": ("the slower side's b 0.25 in a turn, not the paper's 0.5 (twice the turning authority)",
+                         {"h2": {"b_actions": (0.25, 1.0, 0.25, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.25, 1.0, 0.25)}})}
 TABLE_START, TABLE_END = "<!-- defects table: scripts/defects.py --publish -->", "<!-- end of the defects table -->"
 
 
@@ -49,6 +53,9 @@ def parse_args(argv=None):
                     "(default: all)")
     ap.add_argument("--forms", nargs="+", choices=list(FORMS), default=list(FORMS), help="hk: the paper's H1 in "
                     "h, p, m; dep: the steerable DEP in p (default both)")
+    ap.add_argument("--variants", nargs="*", choices=list(VARIANTS), default=[], help="framework variants to run "
+                    "in p where p lost more than a fifth of its goals: " + "; ".join(f"{k}: {v[0]}" for k, v in
+                                                                                   VARIANTS.items()))
     ap.add_argument("--publish", action="store_true", help="also write the results into docs/ (defects_*.csv, "
                     "defects_goals.png, defects_report.md, the table of docs/defects.md)")
     add_run_arguments(ap)
@@ -57,11 +64,23 @@ def parse_args(argv=None):
     return args
 
 
-def sweep(args, form: str) -> Sweep:
+def sweep(args, form: str, variant: str | None = None, defects=None) -> Sweep:
+    """The runs of a form (its paradigms under ``defects``, default all of --defects), or of p in a variant."""
     config, paradigms = FORMS[form]
     changes = {"task": QUICK["task"], "sim": QUICK["sim"]} if args.quick else {}
-    return Sweep(args.out / form, tasks_of([("sim.defect", args.defects)], paradigms, args.seeds), {"*": config},
+    if variant is not None:
+        changes = {**changes, **VARIANTS[variant][1]}
+        paradigms = ("p",)
+    out = args.out / (form if variant is None else f"{form}_{variant}")
+    return Sweep(out, tasks_of([("sim.defect", defects or args.defects)], paradigms, args.seeds), {"*": config},
                  changes)
+
+
+def lost(rows: list[dict], defects) -> list[tuple[str, str]]:
+    """(defect, form) where p (or DEP in p) kept less than KEEPS of its normal goals."""
+    by = groups(rows)
+    return [(d, form) for d in defects for form, lab in (("hk", "p"), ("dep", "DEP p"))
+            if (d, lab) in by and kept(by[d, lab]) < KEEPS]
 
 
 def label(row: dict) -> str:
@@ -188,7 +207,25 @@ def plot(path: Path, rows: list[dict], defects, labels, window: str) -> None:
     plt.close(fig)
 
 
-def report(path: Path, args, rows: list[dict], actions: list[dict], wall: float) -> None:
+def variant_lines(rows: list[dict], tried: list[dict]) -> list[str]:
+    """The variants' runs against the paper's framework, where p lost more than a fifth."""
+    if not tried:
+        return []
+    by, mine = groups(rows), groups(tried)
+    lines = ["Changes of the framework tried there (variants.csv): the defective test's goals and the share of the "
+             "normal ones kept, the paper's framework -> the variant:", "",
+             "| variant | defect | paradigm | defective goals | kept |", "|---|---|---|---|---|"]
+    for variant in dict.fromkeys(r["variant"] for r in tried):
+        for (d, lab), runs in mine.items():
+            runs = [r for r in runs if r["variant"] == variant]
+            if runs:
+                base = by[d, lab]
+                lines.append(f"| {variant} | {d} | {lab} | {mean_sd(cell(base, 'goals_defect'))} -> "
+                             f"{mean_sd(cell(runs, 'goals_defect'))} | {kept(base):.2f} -> {kept(runs):.2f} |")
+    return lines + ["", *(f"- {k}: {VARIANTS[k][0]}" for k in dict.fromkeys(r["variant"] for r in tried)), ""]
+
+
+def report(path: Path, args, rows: list[dict], actions: list[dict], wall: float, tried=()) -> None:
     labels = [LABELS[f, p] for f in args.forms for p in FORMS[f][1]]
     differing = same_normal_tests(rows)
     schedule = "the quick schedule" if args.quick else "the paper's schedule"
@@ -201,14 +238,16 @@ def report(path: Path, args, rows: list[dict], actions: list[dict], wall: float)
              "", *table(rows, args.defects, labels), "",
              "The normal test is the same for every defect in each seed (the defect starts after it): "
              + ("so it is in every run." if not differing else f"NOT in {', '.join(differing)}."), "",
-             "![goals per defect](goals.png)", "", *behaviour_lines(rows, actions, args.defects)]
+             "![goals per defect](goals.png)", "", *behaviour_lines(rows, actions, args.defects),
+             *variant_lines(rows, list(tried))]
     write_atomic(path, "\n".join(lines))
 
 
 def publish(out: Path, rows: list[dict], args, docs_dir: Path = ROOT / "docs") -> None:
     import shutil
-    for name in ("results.csv", "behaviour.csv", "goals.png"):
-        shutil.copyfile(out / name, docs_dir / f"defects_{name}")
+    for name in ("results.csv", "behaviour.csv", "goals.png", "variants.csv"):
+        if (out / name).exists():
+            shutil.copyfile(out / name, docs_dir / f"defects_{name}")
     text = (out / "report.md").read_text().replace("](goals.png)", "](defects_goals.png)")
     write_atomic(docs_dir / "defects_report.md", text)
     docs = docs_dir / "defects.md"
@@ -232,6 +271,13 @@ def main(argv=None) -> int:
             for r in run_all(runs, args.scheduler, args.jobs):
                 rows.append({"form": form, "defect": r["swept"]["sim.defect"], **r})
             actions += [effects(args, form, t) for t in runs.tasks if t.paradigm == "p"]
+        tried = []
+        for variant in args.variants:
+            for form in args.forms:
+                where = [d for d, f in lost(rows, args.defects) if f == form]
+                if where:
+                    tried += [{"form": form, "variant": variant, "defect": r["swept"]["sim.defect"], **r}
+                              for r in run_all(sweep(args, form, variant, where), args.scheduler, args.jobs)]
     except KeyboardInterrupt:
         print("interrupted: finished runs are kept; rerun the same command to resume", file=sys.stderr)
         return 130
@@ -239,8 +285,10 @@ def main(argv=None) -> int:
     write_table(args.out / "behaviour.csv", actions, list(dict.fromkeys(k for a in actions for k in a)))
     window = test_length(sweep(args, args.forms[0]).config(Task((), "p", args.seeds[0])))
     plot(args.out / "goals.png", rows, args.defects, [LABELS[f, p] for f in args.forms for p in FORMS[f][1]], window)
-    report(args.out / "report.md", args, rows, actions, time.perf_counter() - t0)
-    print(f"results: {args.out} (results.csv, behaviour.csv, goals.png, report.md)")
+    if tried:
+        write_table(args.out / "variants.csv", tried, ("variant", *COLUMNS))
+    report(args.out / "report.md", args, rows, actions, time.perf_counter() - t0, tried)
+    print(f"results: {args.out} (results.csv, behaviour.csv, goals.png, report.md{', variants.csv' if tried else ''})")
     if args.publish:
         publish(args.out, rows, args)
     return 0

@@ -70,3 +70,18 @@ def test_docs_defects_md_describes_every_defect_of_the_family_where_it_acts():
     for (name, _, _, strength), d in zip(rows, DEFECTS.values()):
         assert (d.strength is None) == (strength.strip() == "-"), name
         assert d.strength is None or f"({d.strength:g})" in strength, name
+
+
+def test_the_variants_are_tried_where_p_lost_more_than_a_fifth_and_tabulated_against_the_papers_framework():
+    import defects
+
+    def row(form, paradigm, defect, seed, normal, defect_goals, variant=None):
+        return {"form": form, "paradigm": paradigm, "defect": defect, "seed": seed, "goals_normal": normal,
+                "goals_defect": defect_goals, **({"variant": variant} if variant else {})}
+    rows = [row("hk", "p", "invert", 1, 10, 9), row("hk", "p", "stuck_wheel", 1, 10, 2),
+            row("dep", "p", "stuck_wheel", 1, 8, 8), row("hk", "m", "stuck_wheel", 1, 10, 0)]
+    assert defects.lost(rows, ["invert", "stuck_wheel"]) == [("stuck_wheel", "hk")]
+    tried = [row("hk", "p", "stuck_wheel", 1, 10, 7, "strong_b")]
+    lines = defects.variant_lines(rows, tried)
+    assert "| strong_b | stuck_wheel | p | 2.0 +- 0.0 -> 7.0 +- 0.0 | 0.20 -> 0.70 |" in lines
+    assert f"- strong_b: {defects.VARIANTS['strong_b'][0]}" in lines
