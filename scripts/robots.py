@@ -32,6 +32,7 @@ from hk_bringup.graph import load_run_config, users_sections
 from hk_bringup.params import load_experiment
 from hk_bringup.results import read_trace
 from hk_bringup.sweep import SeedsArgument
+from hk_common.config import ConfigError
 from hk_common.files import write_atomic
 from hk_common.schedule import Schedule
 from hk_mujoco.model import WHEELS, ModelParams
@@ -43,6 +44,7 @@ from hk_sim.trace import plot_goals
 ROOT = Path(__file__).resolve().parents[1]
 MODEL_KEYS = {f.name for f in dataclasses.fields(ModelParams)}
 GRAPH = ROOT / "config" / "mujoco_graph.yaml"
+CONFIG = ROOT / "config" / "mujoco.yaml"
 PARADIGMS = ("h", "p", "m")
 PAPER = {"h": 2.5, "p": 27.0, "m": 34.0}               # the paper's mean goals in the normal test (its figure 3)
 COLUMNS = ("paradigm", "seed", "goals_normal", "goals_defect", "late_commands", "steps", "pace_x_real_time",
@@ -68,24 +70,46 @@ def parse_args(argv=None):
     ap.add_argument("--robot", metavar="KEY=VALUE", action="append", default=[], help="a parameter of the MuJoCo "
                     "robot's node for every run, e.g. wheel_friction=0.3 (repeatable; a variant of the robot, so "
                     "give it its own --out)")
+    ap.add_argument("--h2", metavar="KEY=VALUE", action="append", default=[], help="a parameter of H2 for every run, "
+                    "e.g. b_actions=[0.25,1.0,0.25,1.0,1.0,1.0,1.0,1.0,1.0,0.25,1.0,0.25] (repeatable; a variant "
+                    "of the framework, so give it its own --out)")
     ap.add_argument("--publish", nargs="?", const="robots", metavar="PREFIX", help="also write the results into "
                     "docs/ as PREFIX_results.csv, PREFIX_goals.png, PREFIX_behaviour.csv, PREFIX_turning.csv and "
                     "PREFIX_report.md (default prefix: robots, as the documentation shows them)")
     args = ap.parse_args(argv)
     if not args.factor > 0:
         ap.error("--factor must be positive")
-    args.robot_params = {"real_time_factor": args.factor}
-    for item in args.robot:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            ap.error(f"--robot {item!r}: give KEY=VALUE")
-        args.robot_params[key] = yaml.safe_load(value)
+    args.robot_params = {"real_time_factor": args.factor, **settings(ap, "--robot", args.robot)}
+    args.h2_params = settings(ap, "--h2", args.h2)
     unknown = set(args.robot_params) - set(ROBOT_PARAMETERS)
     if unknown:
         ap.error(f"--robot: {', '.join(sorted(unknown))} is no parameter of the MuJoCo robot's node; it has "
                  f"{', '.join(ROBOT_PARAMETERS)}")
     args.seeds = args.seeds or ([1, 2] if args.quick else list(range(1, 11)))
     return args
+
+
+def settings(ap, option: str, items: list[str]) -> dict:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            ap.error(f"{option} {item!r}: give KEY=VALUE")
+        out[key] = yaml.safe_load(value)
+    return out
+
+
+def config_file(args) -> Path:
+    """config/mujoco.yaml, or with --h2 a copy with H2's parameters set, in --out (ConfigError if they are bad)."""
+    if not args.h2_params:
+        return CONFIG
+    doc = yaml.safe_load(CONFIG.read_text())
+    doc.setdefault("/**/hk_h2", {"ros__parameters": {}})["ros__parameters"].update(args.h2_params)
+    path = args.out / "config.yaml"
+    write_atomic(path, "# config/mujoco.yaml with robots.py --h2 " + " ".join(args.h2) + "\n"
+                 + yaml.safe_dump(doc, sort_keys=False))
+    load_experiment(path, swapped=users_sections(GRAPH))
+    return path
 
 
 def run_one(args, paradigm: str, seed: int) -> dict:
@@ -97,7 +121,7 @@ def run_one(args, paradigm: str, seed: int) -> dict:
         graph["nodes"][0]["params"] = args.robot_params
         graph_file = args.out / "graph.yaml"
         write_atomic(graph_file, yaml.safe_dump(graph, sort_keys=False))
-        cmd = [sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--config", str(ROOT / "config" / "mujoco.yaml"),
+        cmd = [sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--config", str(args.config),
                "--graph", str(graph_file), "--realtime", "--paradigm", paradigm, "--seed", str(seed),
                "--run-dir", str(run_dir), "--overwrite", "--quiet", "--no-figure", *(["--quick"] if args.quick else []),
                *(["--composed"] if args.composed else [])]
@@ -108,6 +132,11 @@ def run_one(args, paradigm: str, seed: int) -> dict:
     if {**ran_with, "real_time_factor": args.factor} != args.robot_params:
         raise SystemExit(f"{run_dir} ran the robot with {ran_with}, not {args.robot_params}: give this variant "
                          f"its own --out")
+    ran, want = (load_run_config(run_dir / "config.yaml").h2,
+                 load_experiment(args.config, swapped=users_sections(GRAPH), paradigm=paradigm).h2)
+    if ran != want:
+        raise SystemExit(f"{run_dir} ran H2 with other parameters than this call's (--h2 "
+                         f"{' '.join(args.h2) or 'none'}): give this variant its own --out")
     s = json.loads(summary_file.read_text())
     return {"paradigm": paradigm, "seed": seed, "goals_normal": s["goals_normal"], "goals_defect": s["goals_defect"],
             "late_commands": s["late_commands"], "steps": s["steps"],
@@ -192,7 +221,7 @@ def behaviour_lines(actions: list[dict], turns: list[dict]) -> list[str]:
 
 
 def report(path: Path, args, rows: list[dict], wall: float, actions: list[dict], turns: list[dict]) -> None:
-    changed = {k: v for k, v in args.robot_params.items() if k != "real_time_factor"}
+    changed = {**{k: v for k, v in args.robot_params.items() if k != "real_time_factor"}, **args.h2_params}
     lines = ["# The paper's experiment on the MuJoCo robot, through the robot bridge", "",
              f"Seeds {args.seeds}, {'the quick schedule' if args.quick else 'the paper schedule'}, the robot at "
              f"{args.factor:g}x real time{f' with {changed}' if changed else ''}, "
@@ -216,6 +245,10 @@ def report(path: Path, args, rows: list[dict], wall: float, actions: list[dict],
 def main(argv=None) -> int:
     args = parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        args.config = config_file(args)
+    except ConfigError as err:
+        raise SystemExit(f"--h2: {err}") from None
     t0 = time.perf_counter()
     rows = []
     for seed in args.seeds:                  # seed by seed: an interrupted study has every paradigm of its seeds
