@@ -6,7 +6,8 @@ robot bridge (hk_robot), paradigms h, p and m, the paper's schedule, both tests 
     .venv/bin/python scripts/robots.py --quick          # the quick schedule, seeds 1 2: the smoke variant
 
 Each run is run_graph.py with config/mujoco.yaml and config/mujoco_graph.yaml, the robot at --factor times real
-time, one run at a time (a graph takes both cores), one process per node or --composed; the defect is the
+time, --jobs runs at a time (default 1: one process per node takes both cores; a composed graph takes one), one
+process per node or --composed; the defect is the
 bridge's (the chosen wheel's command and reading inverted from defect_time). Resumable: a run whose summary says
 complete is not run again. Writes results.csv (goals and late steps per run), goals.png (figure 3 for the robot),
 behaviour.csv (what each of p's actions did to the wheels and the turn in each run's normal test), turning.csv
@@ -21,6 +22,7 @@ import json
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -64,6 +66,8 @@ def parse_args(argv=None):
     ap.add_argument("--factor", type=float, default=4.0, help="the robot's real-time factor (default 4: "
                     "docs/performance.md has the highest the graph keeps up with)")
     ap.add_argument("--composed", action="store_true", help="each graph in one process (run_graph.py --composed)")
+    ap.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1; a composed graph keeps one core "
+                    "busy, so on 2 cores --composed --jobs 2 uses both)")
     ap.add_argument("--quick", action="store_true", help="the quick schedule, two seeds unless --seeds is given")
     ap.add_argument("--paradigms", nargs="+", choices=PARADIGMS, default=list(PARADIGMS), help="the paradigms "
                     "to run (default all three)")
@@ -79,6 +83,8 @@ def parse_args(argv=None):
     args = ap.parse_args(argv)
     if not args.factor > 0:
         ap.error("--factor must be positive")
+    if args.jobs < 1:
+        ap.error("--jobs must be at least 1")
     args.robot_params = {"real_time_factor": args.factor, **settings(ap, "--robot", args.robot)}
     args.h2_params = settings(ap, "--h2", args.h2)
     unknown = set(args.robot_params) - set(ROBOT_PARAMETERS)
@@ -225,7 +231,7 @@ def report(path: Path, args, rows: list[dict], wall: float, actions: list[dict],
     lines = ["# The paper's experiment on the MuJoCo robot, through the robot bridge", "",
              f"Seeds {args.seeds}, {'the quick schedule' if args.quick else 'the paper schedule'}, the robot at "
              f"{args.factor:g}x real time{f' with {changed}' if changed else ''}, "
-             f"{'composed' if args.composed else 'one process per node'}; this "
+             f"{'composed' if args.composed else 'one process per node'}, {args.jobs} run(s) at a time; this "
              f"invocation took {wall:.0f} s (runs already done are not rerun), the runs "
              f"{sum(r['wall_s'] for r in rows):.0f} s between them.", "",
              "| paradigm | normal test: mean +- sd [min, max] | defective test | paper (normal) | late steps per run | "
@@ -250,12 +256,16 @@ def main(argv=None) -> int:
     except ConfigError as err:
         raise SystemExit(f"--h2: {err}") from None
     t0 = time.perf_counter()
-    rows = []
-    for seed in args.seeds:                  # seed by seed: an interrupted study has every paradigm of its seeds
-        for p in args.paradigms:
-            rows.append(run_one(args, p, seed))
-            print(f"{p} seed {seed}: goals {rows[-1]['goals_normal']} normal, {rows[-1]['goals_defect']} defective, "
-                  f"{rows[-1]['late_commands']} late steps", flush=True)
+    # Seed by seed, so that an interrupted study has every paradigm of its first seeds; each run a subprocess.
+    todo = [(p, seed) for seed in args.seeds for p in args.paradigms]
+    with ThreadPoolExecutor(args.jobs) as pool:
+        futures = {pool.submit(run_one, args, p, seed): (p, seed) for p, seed in todo}
+        done = {}
+        for future in as_completed(futures):
+            row = done[futures[future]] = future.result()
+            print(f"{row['paradigm']} seed {row['seed']}: goals {row['goals_normal']} normal, {row['goals_defect']} "
+                  f"defective, {row['late_commands']} late steps", flush=True)
+    rows = [done[task] for task in todo]
     write_table(args.out / "results.csv", rows, COLUMNS)
     window = "1 min" if args.quick else "10 min"
     plot_goals(args.out / "goals.png", [(f"{p}{'*' if case == 'defect' else ''}", goals(rows, p, case))

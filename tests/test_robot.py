@@ -93,7 +93,8 @@ def test_a_robot_started_by_hand_before_the_graph_is_steered_and_stopped_at_the_
     domain = lock.domain_id
     lock.release()
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-    robot = subprocess.Popen([sys.executable, "-m", "hk_mujoco.node", "--ros-args", "-p", "real_time_factor:=4.0"],
+    robot = subprocess.Popen([sys.executable, "-m", "hk_mujoco.node", "--ros-args", "-p", "real_time_factor:=4.0",
+                              "-p", "defect:=heavy_chassis", "-p", "defect_time:=10.0"],  # (a fault of its own)
                              env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                              start_new_session=True)
     try:
@@ -107,6 +108,14 @@ def test_a_robot_started_by_hand_before_the_graph_is_steered_and_stopped_at_the_
     finally:
         os.killpg(robot.pid, signal.SIGINT)
         robot.wait(timeout=30)
+    assert "defect in force at 10.0" in robot.stdout.read()
+
+
+def test_the_mujoco_robot_refuses_a_fault_it_does_not_have_in_one_line():
+    out = subprocess.run([sys.executable, "-m", "hk_mujoco.node", "--ros-args", "-p", "defect:=weak_motr"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode != 0
+    assert "bad parameters: defect must be one of invert, invert_side" in out.stderr + out.stdout
 
 
 @pytest.mark.graph
