@@ -189,3 +189,21 @@ def test_a_clock_that_jumps_back_ends_the_run(world):
     robot.sim_time = 5.0                                    # a simulator reset
     with pytest.raises(SystemExit, match="the clock jumped back"):
         spin(1.0)
+
+
+def test_the_bridge_forwards_an_encoder_defect_and_follows_its_motor_changed_at_run_time(world):
+    bridge, robot, chain, spin = world
+    node = bridge(defect="encoder_scaled", defect_time=0.0)
+    start(node, spin, 0.6)
+    assert chain.x[2] == pytest.approx([0.1, 0.1, 0.3, 0.4])             # motor 1's encoder reads half
+    assert node.set_parameters([Parameter("defect_motor", value=2)])[0].successful
+    assert not node.set_parameters([Parameter("defect", value="invert")])[0].successful    # chosen at the start
+    spin(0.4)
+    assert chain.x[max(chain.x)] == pytest.approx([0.1, 0.2, 0.15, 0.4])    # now motor 2's
+    node.close()
+
+
+def test_the_bridge_refuses_a_defect_of_the_robots_physics_before_it_starts(world):
+    bridge, robot, chain, spin = world
+    with pytest.raises(SystemExit, match="'defect' = 'heavy_chassis' is not in what the bridge forwards"):
+        bridge(defect="heavy_chassis")

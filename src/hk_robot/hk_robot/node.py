@@ -169,6 +169,9 @@ class RobotBridge(HkNode):
         response.success, response.message = True, f"started, seed {self.params.seed}"
         return response
 
+    def on_config(self, new_config, changes) -> None:
+        self.fault = bridge_fault(new_config)      # (ConfigError refuses a defect the bridge cannot forward)
+
     def defect(self, step: int) -> bool:
         t = self.config.defect_time
         return t >= 0 and step * self.config.control_dt >= t
