@@ -118,17 +118,22 @@ def config_file(args) -> Path:
     return path
 
 
+def graph_file(args) -> Path:
+    """config/mujoco_graph.yaml with the robot's parameters of this study, in --out."""
+    graph = yaml.safe_load(GRAPH.read_text())
+    graph["nodes"][0]["params"] = args.robot_params
+    path = args.out / "graph.yaml"
+    write_atomic(path, yaml.safe_dump(graph, sort_keys=False))
+    return path
+
+
 def run_one(args, paradigm: str, seed: int) -> dict:
     """One run's row; the run itself only if its directory holds no complete one."""
     run_dir = args.out / "runs" / f"{paradigm}_s{seed}"
     summary_file = run_dir / "summary.json"
     if not (summary_file.exists() and json.loads(summary_file.read_text()).get("complete")):
-        graph = yaml.safe_load(GRAPH.read_text())
-        graph["nodes"][0]["params"] = args.robot_params
-        graph_file = args.out / "graph.yaml"
-        write_atomic(graph_file, yaml.safe_dump(graph, sort_keys=False))
         cmd = [sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--config", str(args.config),
-               "--graph", str(graph_file), "--realtime", "--paradigm", paradigm, "--seed", str(seed),
+               "--graph", str(args.graph), "--realtime", "--paradigm", paradigm, "--seed", str(seed),
                "--run-dir", str(run_dir), "--overwrite", "--quiet", "--no-figure", *(["--quick"] if args.quick else []),
                *(["--composed"] if args.composed else [])]
         done = subprocess.run(cmd, capture_output=True, text=True)
@@ -255,6 +260,7 @@ def main(argv=None) -> int:
         args.config = config_file(args)
     except ConfigError as err:
         raise SystemExit(f"--h2: {err}") from None
+    args.graph = graph_file(args)
     t0 = time.perf_counter()
     # Seed by seed, so that an interrupted study has every paradigm of its first seeds; each run a subprocess.
     todo = [(p, seed) for seed in args.seeds for p in args.paradigms]
