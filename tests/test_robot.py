@@ -120,7 +120,7 @@ def test_the_mujoco_robot_refuses_a_fault_it_does_not_have_in_one_line():
 
 @pytest.mark.graph
 @pytest.mark.timeout(300)
-@pytest.mark.parametrize("stop", ["hk_h1", "hk_h2", "interrupt"])
+@pytest.mark.parametrize("stop", ["hk_pre", "hk_h1", "hk_post", "hk_h2", "interrupt"])
 def test_the_robot_gets_zero_commands_when_a_node_dies_or_the_run_is_interrupted(tmp_path, stop):
     import os
     import signal
