@@ -24,18 +24,15 @@ import tempfile
 import time
 from pathlib import Path
 
+from hk_common.dataflow import STEP
+from hk_h1.controllers import H1NodeParams
+
 ROOT = Path(__file__).resolve().parents[1]
-# node -> (inputs as (topic, step offset), outputs as (topic, every n-th step)); the project graph's data flow. The
-# project's nodes say theirs in their own code (their subscriptions and the offsets of their joins); trivial nodes
-# have no code of their own to say it, so it is written out here. Their pairing is the project's own
-# (hk_common.joins.StepJoin), so the floor pays what the graph pays for it.
-NODES = {
-    "hk_sim": ([("motor_commands", 0)], [("wheel_velocities", 1), ("pose", 1), ("task", 1)]),
-    "hk_pre": ([("wheel_velocities", 0), ("b", -1)], [("sensors_c", 1)]),
-    "hk_h1": ([("sensors_c", 0)], [("motors_c", 1), ("h1_state", 10)]),
-    "hk_post": ([("motors_c", 0), ("b", 0)], [("motor_commands", 1)]),
-    "hk_h2": ([("task", 0), ("pose", 0), ("wheel_velocities", 0)], [("b", 1), ("h2_status", 1)]),
-}
+# node -> (inputs as (topic, step offset), outputs as (topic, every n-th step)): the project graph's step, as the
+# project's nodes take it too. The trivial nodes pair their inputs as the project's do (hk_common.joins.StepJoin),
+# so the floor pays what the graph pays for it. (H1's state at its default period.)
+NODES = {name: (list(role.reads), [(t, every or H1NodeParams.state_period) for t, every in role.publishes])
+         for name, role in STEP.items()}
 RECORDER = "hk_recorder"
 
 

@@ -67,6 +67,20 @@ def test_the_readme_lists_every_topic_with_its_layout():
             assert rows[topic].startswith(", ".join(layouts[topic])), (topic, rows[topic], layouts[topic])
 
 
+def test_the_readmes_topic_table_says_who_publishes_and_reads_each_topic_as_the_step_declares_it():
+    from hk_common import dataflow
+    text = (ROOT / "README.md").read_text()
+    rows = {m[1]: (m[2].strip(), m[3].strip()) for m in re.finditer(
+        r"^\| `(\w+)` \|[^|]*\|[^|]*\| ([^|]*) \| ([^|]*) \|$", text, re.M)}
+    for topic in dict.fromkeys(t for role in dataflow.STEP.values() for t, _ in role.publishes):
+        publisher, readers = rows[topic]
+        in_m = dataflow.publisher(topic, "m")
+        assert publisher == dataflow.publisher(topic) + (f" (m: {in_m})" if in_m != dataflow.publisher(topic)
+                                                         and in_m else ""), (topic, publisher)
+        listed = readers.partition(" (")[0] if not readers.startswith("(") else ""
+        assert sorted(r for r in listed.split(", ") if r) == sorted(dataflow.readers(topic)), (topic, readers)
+
+
 def test_scripts_are_called_one_way():
     bare = re.compile(r"(?<!\.venv/bin/)(?<![\w/])python3? (scripts/|-m hk_)")
     found = [f"{p.relative_to(ROOT)}:{n}" for p in TEXTS for n, line in enumerate(p.read_text().splitlines(), 1)

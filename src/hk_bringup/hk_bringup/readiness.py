@@ -19,7 +19,7 @@ from __future__ import annotations
 import fnmatch
 from dataclasses import dataclass, field
 
-from hk_common.paradigms import PARADIGMS
+from hk_common.dataflow import needed
 
 RECORDER = "hk_recorder"
 SETTLE_S = 0.5          # s the graph must look ready before the start: far above a local match's milliseconds
@@ -38,9 +38,8 @@ class GraphView:
 
 
 def data_flow(paradigm: str) -> tuple[str, ...]:
-    """The topics a lock-step step cannot do without. (The task is not among them: an H2 may ignore it.)"""
-    chain = ("wheel_velocities", "pose", "motor_commands")
-    return chain + ("b", "sensors_c", "motors_c") if PARADIGMS[paradigm].framework else chain
+    """The topics a lock-step step cannot do without (hk_common.dataflow)."""
+    return needed(paradigm)
 
 
 def parse_wait_for(text: str) -> tuple[str, int]:

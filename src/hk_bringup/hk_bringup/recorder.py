@@ -11,6 +11,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from hk_common.dataflow import periodic
 from hk_common.topics import POSE, ROBOT_DESCRIPTION, STAMP_OFFSET, STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK
 from hk_view.scene import SCHEMAS as SCENE_SCHEMAS
 from hk_view.scene import SceneBuilder, schema_of
@@ -208,7 +209,7 @@ def count_clock(last_steps: dict[str, int]) -> int:
     return last_steps.get(CLOCK, -1) + 1
 
 
-PERIODIC = {"h1_state", ROBOT_DESCRIPTION}     # topics with a message every few steps (or once), not every step
+PERIODIC = periodic() | {ROBOT_DESCRIPTION}    # topics with a message every few steps (or once), not every step
 
 
 def recorded_through(last_steps: dict[str, int], published: set[str]) -> int:

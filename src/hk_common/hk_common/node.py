@@ -210,6 +210,10 @@ class HkNode(Node):
         """The topics this node subscribes to (a node with subscriptions of its own says so)."""
         return [sub.topic_name for _, sub in self._inputs]
 
+    def writes(self) -> list[str]:
+        """The topics of the table this node publishes."""
+        return [p.pub.topic_name for p in self._outputs]
+
     def _check_graph(self) -> None:
         """Every input topic must have one publisher (a second one is foreign: in lock-step its messages would
         compete with the graph's for the same steps). The node's diagnostics go out once a second, and at once

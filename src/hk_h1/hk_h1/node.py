@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from hk_common.dataflow import STEP
 from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
@@ -36,8 +37,10 @@ class H1Node(HkNode):
         # With a learning hold the node also follows b: step k's sensors were divided by b_{k-1} (hk_h1.hold).
         hold = self.params.learning_hold
         self.hold = LearningHold(hold) if hold else None
-        self.join = make_join(self.params.stepping, 2 if hold else 1, self.act, offsets=[0, -1] if hold else None)
-        self.subscribe("sensors_c", lambda step, x: self.reject_if(self.join.push(0, step, x)))
+        (sensors, offset), = STEP["hk_h1"].reads
+        self.join = make_join(self.params.stepping, 2 if hold else 1, self.act,
+                              offsets=[offset, -1] if hold else [offset])
+        self.subscribe(sensors, lambda step, x: self.reject_if(self.join.push(0, step, x)))
         if hold:
             self.subscribe("b", lambda step, b: self.reject_if(self.join.push(1, step, b)))
 

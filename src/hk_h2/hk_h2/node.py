@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from hk_common.config import ConfigError
+from hk_common.dataflow import offsets, reads
 from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.schedule import PHASES
@@ -41,9 +42,8 @@ class H2Node(HkNode):
         self.pub_out = self.publisher(self.h2.kind.h2_output)
         self.pub_status = self.publisher("h2_status")
         self.phase = None                   # the learning phase the log last named
-        self.join = make_join(self.params.stepping, 3, self.act)
-        # The task first: the simulator publishes it last of a step, so in real time it triggers the answer.
-        for i, topic in enumerate(("task", "pose", "wheel_velocities")):
+        self.join = make_join(self.params.stepping, len(reads("hk_h2")), self.act, offsets=offsets("hk_h2"))
+        for i, topic in enumerate(reads("hk_h2")):          # task, pose, wheel_velocities (hk_common.dataflow)
             self.subscribe(topic, lambda step, v, i=i: self.reject_if(self.join.push(i, step, v)))
 
     def on_config(self, new_config, changes) -> None:

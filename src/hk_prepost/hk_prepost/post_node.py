@@ -9,7 +9,7 @@ from .stage import PrePostStage, as_array
 
 class PostNode(PrePostStage):
     def __init__(self, **kwargs):
-        super().__init__("hk_post", "motors_c", 0, **kwargs)
+        super().__init__("hk_post", **kwargs)
         self.pub = self.publisher("motor_commands")
 
     def process(self, step: int, inputs) -> None:

@@ -9,7 +9,7 @@ from .stage import PrePostStage, as_array
 
 class PreNode(PrePostStage):
     def __init__(self, **kwargs):
-        super().__init__("hk_pre", "wheel_velocities", -1, **kwargs)
+        super().__init__("hk_pre", **kwargs)
         self.pub = self.publisher("sensors_c")
 
     def process(self, step: int, inputs) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from hk_common.config import ConfigError
+from hk_common.dataflow import offsets, reads
 from hk_common.joins import make_join
 from hk_common.node import HkNode
 
@@ -12,20 +13,21 @@ from .framework import FactorError, check_factors
 
 
 class PrePostStage(HkNode):
-    """Joins a data topic with b. ``b_offset`` -1 pairs step k's data with b_{k-1} (pre-processing: sensors see
-    the b in force before the step), 0 with b_k (post-processing)."""
+    """Joins a data topic with b as the step declares it (hk_common.dataflow): the pre-processing pairs step k's
+    sensors with b_{k-1} (they see the b in force before the step), the post-processing its commands with b_k."""
 
-    def __init__(self, name: str, data_topic: str, b_offset: int, **kwargs):
+    def __init__(self, name: str, **kwargs):
         super().__init__(name, PrePostConfig, **kwargs)
         try:
             self.prepost = self.config.make(len(self.params.motors))
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
         self.last_b = self.prepost.b
-        self.join = make_join(self.params.stepping, 2, self.process, offsets=[0, b_offset],
+        data_topic, b_topic = reads(name)              # (the data, then b)
+        self.join = make_join(self.params.stepping, 2, self.process, offsets=offsets(name),
                               initial=[None, self.prepost.b])
         self.subscribe(data_topic, lambda step, v: self.reject_if(self.join.push(0, step, v)))
-        self.subscribe("b", self.on_b)
+        self.subscribe(b_topic, self.on_b)
 
     def on_b(self, step: int, values) -> None:
         try:

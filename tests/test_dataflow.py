@@ -1,0 +1,46 @@
+"""The step, declared once (hk_common.dataflow): each of the project's nodes reads and publishes what the
+declaration says, its joins in the declared order, and what follows from it (readiness, the floor graph) is it."""
+import importlib
+
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.parameter import Parameter
+
+from hk_common import dataflow
+
+MODULES = {"hk_sim": "hk_sim.node", "hk_h2": "hk_h2.node", "hk_pre": "hk_prepost.pre_node", "hk_h1": "hk_h1.node",
+           "hk_post": "hk_prepost.post_node"}
+
+
+@pytest.fixture(scope="module")
+def context():
+    ctx = Context()
+    rclpy.init(context=ctx)
+    yield ctx
+    rclpy.shutdown(context=ctx)
+
+
+@pytest.mark.parametrize("name, paradigm", [*((n, "p") for n in MODULES), ("hk_h2", "m")])
+def test_each_node_reads_and_publishes_what_the_step_declares(context, name, paradigm):
+    node = importlib.import_module(MODULES[name]).NODE(context=context, namespace="/hk", parameter_overrides=[
+        Parameter("motors", value=["fl", "fr", "rl", "rr"]), *([Parameter("paradigm", value=paradigm)]
+                                                                if name == "hk_h2" else [])])
+    try:
+        assert node.reads() == [f"/hk/{t}" for t in dataflow.reads(name)]          # in its join's order
+        topics = {t for role in dataflow.STEP.values() for t, _ in role.publishes}
+        assert sorted(node.writes()) == sorted(f"/hk/{t}" for t in topics if dataflow.publisher(t, paradigm) == name)
+    finally:
+        node.destroy_node()
+
+
+def test_what_follows_from_the_declaration():
+    import floor_graph
+
+    from hk_bringup.readiness import data_flow
+    assert data_flow("p") == ("motor_commands", "pose", "wheel_velocities", "b", "sensors_c", "motors_c")
+    assert data_flow("m") == ("motor_commands", "pose", "wheel_velocities")       # no framework, no b
+    assert {n: inputs for n, (inputs, _) in floor_graph.NODES.items()} == {
+        n: list(role.reads) for n, role in dataflow.STEP.items()}
+    assert dataflow.publisher("motor_commands", "m") == "hk_h2" and dataflow.publisher("b", "m") is None
+    assert dataflow.periodic() == {"h1_state"}
