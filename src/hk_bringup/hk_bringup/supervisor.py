@@ -17,29 +17,27 @@ import json
 import os
 import secrets
 import signal
-import subprocess
 import sys
 import time
-from collections import Counter, deque
+from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from hk_common.config import ConfigError
-from hk_common.discovery import DISCOVERY_VARIABLES, PROFILE, PROFILE_VARIABLES, configure_discovery
+from hk_common.discovery import DISCOVERY_VARIABLES, configure_discovery
 from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
-from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK
+from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS
 from hk_sim.config import SimNodeParams
 from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
 
 from .bag import BagError, read_bag
-from .foreign_counter import digest, foreign_messages
+from .foreign_watch import ForeignWatch
 from .graph import (
     ROLES,
     NodeSpec,
@@ -54,7 +52,7 @@ from .graph import (
 )
 from .params import ExperimentConfig, check_declared
 from .process_state import kept
-from .processes import DomainLock, GraphError, NodeProcesses, die_with_parent
+from .processes import DomainLock, GraphError, NodeProcesses
 from .readiness import RECORDER, SETTLE_S, GraphView, problems
 from .recorder import (
     CLOCK,
@@ -69,9 +67,9 @@ from .recorder import (
     recorded_through,
     view_step,
 )
-from .results import summarize, trace_columns, trace_row, write_run_dir, write_urdf
+from .results import summarize, write_run_dir, write_urdf
+from .trajectory import Trajectory
 
-TASK_ENTRY = {name: i for i, name in enumerate(TASK[1:])}             # entries of a task message
 RECENT_S = 6.0          # the progress line's current rate: simulated over wall-clock time in about these seconds
 
 
@@ -146,25 +144,22 @@ class Supervisor:
                 raise ConfigError(f"--wait-for {pattern!r} matches no topic of the graph ({', '.join(self.topics)})")
         self.progress = progress or (lambda line: None)
         self.processes = NodeProcesses(self.run_dir / "logs", graph_dir)
-        self.rows: dict[int, dict] = {}
-        self.newest = -1                # the highest step seen on any topic of the trajectory
+        self.trajectory = Trajectory(cfg, self.steps, self.paradigm.h2_output == "b")
         self.recent = RecentRate(RECENT_S)
         # Lock-step: a run that advances no step for this long has lost a message (or a node hangs): stop it.
         self.stall_timeout = stall_timeout
-        self.reached = {"normal": 0, "defect": 0, "other": 0}     # the referee's counts, as the task topic says
         self.schedule = Schedule(cfg.task, cfg.sim.control_dt)
         self.started = self.ended = None
         self.rss_mb = {}
-        self.recorded_through = None    # lock-step: the last step the bag holds on every per-step topic
         self.published: set[str] = set()       # the topics that had publishers when the run started
         self.publishers_of: dict[str, list[str]] = {}   # topic -> the nodes that published it then
         self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
         self.parameter_changes: list[dict] = []   # composed: read from the bag at the end
         self.run_id, self.isolated = "", False
-        self.foreign_publishers: dict[str, list[str]] = {}   # topic -> publishers outside the graph seen on it
+        own = {f"{self.namespace}/{n}" for n in [*(n.name for n in self.nodes), RECORDER, VIEWER, "hk_supervisor"]}
+        self.foreign = ForeignWatch([f"{self.namespace}/{t}" for t in self.topics], own, self.run_dir, CLOCK,
+                                    self.progress)
         self.rcl_node = None
-        self.counter: subprocess.Popen | None = None       # hk_bringup.foreign_counter, once a foreign one shows
-        self.foreign_messages: dict[str, int] | None = None
         self.recorder = None                   # here, with one process per node
 
     # -- the run -----------------------------------------------------------------------------------------------
@@ -222,7 +217,7 @@ class Supervisor:
                 if self.viewer is not None:          # beside the recorder, which feeds it: no subscriber more
                     viewer = self.start_viewer(params)
                     executor.add_node(viewer)
-                self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.on_message,
+                self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.trajectory.take,
                                          self.cfg.sim.control_dt, SceneBuilder(self.cfg.sim, self.cfg.task),
                                          tap=viewer.feed if viewer is not None else None)
             self.wait_and_start(node, executor)
@@ -243,7 +238,7 @@ class Supervisor:
                 self.recorder.close()
             elif self.started is not None:
                 self.read_recording()
-            self.count_foreign_messages()
+            self.foreign.count()
             if viewer is not None:
                 viewer.close()
                 viewer.destroy_node()
@@ -330,7 +325,7 @@ class Supervisor:
         # (/parameter_events too: a change made before the recorder has matched a node's events is not recorded)
         for t in [*self.topics, *STANDARD_TOPICS, CLOCK, PARAMETER_EVENTS]:
             full = t if t.startswith("/") else f"{ns}/{t}"
-            # Only the graph's own publishers: a foreign one (note_foreign) never matches the recorder, whose
+            # Only the graph's own publishers: a foreign one (ForeignWatch) never matches the recorder, whose
             # reader sits in the run's partition, and must not hold the start.
             view.publishers[t] = [i.node_name for i in node.get_publishers_info_by_topic(full)
                                   if i.node_name in own and i.node_namespace == ns]
@@ -392,7 +387,7 @@ class Supervisor:
         return parse_report(self.reports.get(RECORDER, {}))[0]
 
     def watch(self, executor, t0: float) -> bool:
-        last_step = self.steps - 1
+        last_step, traj = self.steps - 1, self.trajectory
         lockstep = self.stepping == "lockstep"
         next_report = next_check = time.monotonic() + 2.0
         if self.robot:                  # a robot's wheels stop as soon as a node of the graph is found dead
@@ -403,13 +398,13 @@ class Supervisor:
             self.spin(executor)
             steps = self.last_steps()
             # (a clock counts its messages, which a robot's own clock sends at its own rate, not one a step)
-            self.newest = max(self.newest, max((v for t, v in steps.items() if t != CLOCK), default=-1))
+            traj.newest = max(traj.newest, max((v for t, v in steps.items() if t != CLOCK), default=-1))
             # Topics arrive in any order: the run is over when the last step is recorded on every topic.
             if lockstep and recorded_through(steps, self.published) >= last_step:
                 break
             # Lock-step advances every topic together; in real time the simulator steps on its own, so there the
             # run advances only as far as every topic does (a hung H1 stops its commands, not the clock).
-            now_at = self.newest if lockstep else recorded_through(steps, self.published)
+            now_at = traj.newest if lockstep else recorded_through(steps, self.published)
             if now_at != progress:
                 progress, progress_at = now_at, time.monotonic()
             elif time.monotonic() - progress_at > self.stall_after(lockstep):
@@ -425,7 +420,7 @@ class Supervisor:
                 next_check = now + (0.0 if self.robot else 0.5)
             if now >= next_report:
                 next_report = now + 2.0
-                self.note_foreign()
+                self.foreign.note(self.rcl_node)
                 self.report(t0)
         self.ended = time.perf_counter()
         import psutil
@@ -461,12 +456,12 @@ class Supervisor:
         """With the nodes stopped, take what is still queued for the recorder; in lock-step the trace then ends at
         the last step the bag holds whole (an interrupt can land between one topic's message and another's)."""
         deadline = time.monotonic() + 1.0
-        last = len(self.trace()) - 1
+        last = len(self.trajectory.trace()) - 1
         while (executor is not None and recorded_through(self.recorder.last_step, self.published) < last
                and time.monotonic() < deadline):
             executor.spin_once(timeout_sec=0.05)
         if self.stepping == "lockstep" and self.published:
-            self.recorded_through = recorded_through(self.recorder.last_step, self.published)
+            self.trajectory.recorded_through = recorded_through(self.recorder.last_step, self.published)
 
     def read_recording(self) -> None:
         """Composed: the trajectory from the bag that the container's recorder closed (or, if the container was
@@ -499,21 +494,17 @@ class Supervisor:
                 continue
             last_steps[topic] = max(message[0], last_steps.get(topic, -1))
             if topic in TRACE_TOPICS:
-                self.on_message(topic, message)
+                self.trajectory.take(topic, message)
         if self.stepping == "lockstep" and self.published:
-            self.recorded_through = recorded_through(last_steps, self.published)
-
-    @property
-    def needed(self) -> tuple[str, ...]:
-        return tuple(t for t in TRACE_TOPICS if t != "b" or self.paradigm.h2_output == "b")
+            self.trajectory.recorded_through = recorded_through(last_steps, self.published)
 
     def report(self, t0: float) -> None:
         if self.recorder is None:
-            self.note_task(parse_report(self.reports.get(RECORDER, {}))[2])
-        steps = max(self.newest, 0)
+            self.trajectory.note_task(parse_report(self.reports.get(RECORDER, {}))[2])
+        steps = max(self.trajectory.newest, 0)
         sim_t = steps * self.cfg.sim.control_dt
         wall = time.perf_counter() - t0
-        goals = [f"{'normal' if w == 'normal' else 'defective'} test {self.reached[w]}"
+        goals = [f"{'normal' if w == 'normal' else 'defective'} test {self.trajectory.reached[w]}"
                  for w, seen in self.schedule.coverage(steps + 1).items() if seen != "not reached"]
         now = self.recent.add(wall, sim_t)
         late = self.late_commands()
@@ -534,82 +525,9 @@ class Supervisor:
         except ValueError:
             return 0
 
-    def note_foreign(self) -> None:
-        """Remember every publisher of a graph topic that is not a node of the graph (the run's partition keeps
-        its messages out; summary.json names it)."""
-        own = {f"{self.namespace}/{n}" for n in [*(n.name for n in self.nodes), RECORDER, VIEWER, "hk_supervisor"]}
-        for t in self.topics:
-            topic = f"{self.namespace}/{t}"
-            for info in self.rcl_node.get_publishers_info_by_topic(topic):
-                who = f"{info.node_namespace.rstrip('/')}/{info.node_name}"
-                if who not in own and who not in self.foreign_publishers.get(topic, []):
-                    self.foreign_publishers.setdefault(topic, []).append(who)
-                    self.progress(f"warning: a publisher outside the graph on {topic} ({who}); its messages do "
-                                  f"not reach the run")
-        if self.foreign_publishers and self.counter is None:
-            self.start_counter()
-
-    def start_counter(self) -> None:
-        """Count what the foreign publishers send, from outside the run's partition (hk_bringup.foreign_counter),
-        on every topic of the graph from now on."""
-        env = os.environ.copy()
-        for variable in PROFILE_VARIABLES:
-            env[variable] = str(PROFILE)
-        topics = [f"{self.namespace}/{t}" for t in self.topics] + [CLOCK]
-        with open(self.run_dir / "logs" / "foreign_counter.log", "w") as log:
-            self.counter = subprocess.Popen([sys.executable, "-m", "hk_bringup.foreign_counter",
-                                             str(self.run_dir / "logs" / "foreign_seen.json"), *topics], env=env,
-                                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=log,
-                                            preexec_fn=die_with_parent)
-
-    def count_foreign_messages(self) -> None:
-        """With the bag closed: the messages the counter saw that the recording does not hold, per topic."""
-        if self.counter is None:
-            return
-        self.counter.send_signal(signal.SIGINT)
-        try:
-            self.counter.wait(timeout=10)
-            seen = json.loads((self.run_dir / "logs" / "foreign_seen.json").read_text())
-            recorded: dict[str, Counter] = {}
-            for topic, _, raw in read_bag(self.run_dir / "bag", recover=True):
-                if topic in seen:
-                    recorded.setdefault(topic, Counter())[digest(raw)] += 1
-        except (subprocess.TimeoutExpired, OSError, ValueError, BagError) as err:
-            self.counter.kill()
-            self.progress(f"warning: the foreign messages could not be counted: {err}")
-            return
-        self.foreign_messages = foreign_messages(seen, recorded)
-
-    def on_message(self, topic: str, data: list[float]) -> None:
-        step = int(data[0])
-        row = self.rows.setdefault(step, {})
-        if topic in row:            # a second message for a step already taken: a foreign one, kept out of the trace
-            return
-        row[topic] = data[1:]
-        self.newest = max(self.newest, step)
-        if topic == "task" and step == self.newest:
-            self.note_task(data)
-
-    def note_task(self, data: list[float]) -> None:
-        """The goals reached so far, from a task message ([step, *entries])."""
-        if data:
-            self.reached = {w: int(data[1 + TASK_ENTRY[f"reached_{w}"]]) for w in self.reached}
-
     # -- outputs -----------------------------------------------------------------------------------------------
-    def trace(self) -> np.ndarray:
-        """The trajectory in the batch runner's columns, for every step whose row is complete."""
-        rows = []
-        through = self.steps if self.recorded_through is None else min(self.steps, self.recorded_through + 1)
-        for k in range(through):
-            r = self.rows.get(k)
-            if r is None or not all(t in r for t in self.needed):
-                break
-            rows.append(trace_row(k, r["pose"], r["wheel_velocities"], r["motor_commands"],
-                                  r.get("b", [1.0] * len(r["motor_commands"])), r["task"][TASK_ENTRY["active_goal"]]))
-        return np.array(rows, dtype=float).reshape(-1, len(trace_columns(self.cfg.motors)))
-
     def write_outputs(self, wall: float | None, complete: bool, **extra) -> dict:
-        trace = self.trace()
+        trace = self.trajectory.trace()
         stepping_s = (self.ended or time.perf_counter()) - self.started if self.started else 0.0
         changes = self.recorder.parameter_changes if self.recorder is not None else self.parameter_changes
         summary = summarize(self.cfg, trace, wall, complete, "composed" if self.composed else "processes",
@@ -618,8 +536,8 @@ class Supervisor:
                             # config.yaml is the run's start; what changed while it ran is here (and in the bag)
                             changed_while_running=bool(changes),
                             parameter_changes=changes, node_sources=self.provenance,
-                            isolated=self.isolated, foreign_publishers=self.foreign_publishers,
-                            foreign_messages=self.foreign_messages or {},
+                            isolated=self.isolated, foreign_publishers=self.foreign.publishers,
+                            foreign_messages=self.foreign.messages,
                             swapped=[n["name"] for n in self.provenance if not n["stock"]],
                             late_commands=self.late_commands(), **extra)
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False, figure=self.figure,
