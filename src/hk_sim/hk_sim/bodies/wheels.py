@@ -19,6 +19,7 @@ motor itself is Bullet's velocity motor with the same force limit, so the rate i
 One friction force per wheel and body it touches, as ODE's sphere-plane collision gives one point: a wheeled
 body's world keeps Bullet's contact points only within 1 mm (WheeledBody), so a rolling wheel has one point, not two
 or three stale ones; points that carry no load are left out, and several loaded ones are weighed into one.
+(The module is about 360 lines: the friction model and the wheeled body that is its only user are kept together.)
 """
 from __future__ import annotations
 
