@@ -62,6 +62,19 @@ def test_the_study_script_runs_every_form_resumably_and_publishes_its_table(tmp_
     assert page.startswith("head\n") and page.endswith("tail\n") and "old" not in page and "| invert |" in page
 
 
+def test_docs_defects_md_holds_the_table_of_its_published_results():
+    import defects
+    page = (ROOT / "docs" / "defects.md").read_text()
+    shown = page.partition(defects.TABLE_START)[2].partition(defects.TABLE_END)[0].strip().splitlines()
+    rows = [{**r, **{k: float(r[k]) for k in defects.COLUMNS if k.startswith(("goals", "path", "collisions",
+                                                                                 "wall"))}, "seed": int(r["seed"])}
+            for r in csv.DictReader((ROOT / "docs" / "defects_results.csv").open())]
+    present = list(dict.fromkeys(r["defect"] for r in rows))
+    labels = list(dict.fromkeys(defects.label(r) for r in rows))
+    assert shown == defects.table(rows, present, labels)
+    assert set(present) == set(DEFECTS)
+
+
 def test_docs_defects_md_describes_every_defect_of_the_family_where_it_acts():
     rows = [line.split("|")[1:-1] for line in (ROOT / "docs" / "defects.md").read_text().splitlines()
             if line.startswith("| `")]
