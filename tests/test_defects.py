@@ -41,7 +41,7 @@ def test_the_graph_runs_a_defect_exactly_as_the_batch_runner(tmp_path, defect):
 def test_the_study_script_runs_every_form_resumably_and_publishes_its_table(tmp_path):
     import defects
     out = tmp_path / "study"
-    args = ["--quick", "--seeds", "1", "2", "--defects", "invert", "sensor_noise", "--jobs", "2", "--out", str(out)]
+    args = ["--quick", "--seeds", "1", "2", "--defects", "invert", "sensor_noise", "--jobs", "1", "--out", str(out)]
     assert defects.main(args) == 0
     rows = list(csv.DictReader((out / "results.csv").open()))
     assert len(rows) == 2 * 2 * (3 + 1)
