@@ -71,8 +71,8 @@ def test_the_paper_s_graph_steers_the_mujoco_robot_through_the_bridge(tmp_path):
     graph_file = tmp_path / "graph.yaml"
     graph_file.write_text(yaml.safe_dump(graph))
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--config", str(CONFIG),
-                          "--graph", str(graph_file), "--realtime", "--quick", "--steps", "500", "--run-dir", str(run_dir),
-                          "--quiet", "--no-figure"], capture_output=True, text=True, timeout=280)
+                          "--graph", str(graph_file), "--realtime", "--quick", "--steps", "500", "--run-dir",
+                          str(run_dir), "--quiet", "--no-figure"], capture_output=True, text=True, timeout=280)
     assert out.returncode == 0, out.stderr
     summary = json.loads((run_dir / "summary.json").read_text())
     trace = read_trace(run_dir / "trajectory.csv")
