@@ -9,7 +9,7 @@ parts it has (the bridge: command and reading; the MuJoCo robot: the physics as 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from hk_common.config import ConfigError
 
@@ -62,7 +62,6 @@ class Fault:
     torque_gain: tuple[float, ...] = ()         # empty: every motor keeps its torque
     floor_gain: float = 1.0
     mass_gain: float = 1.0
-    needs: frozenset[str] = field(default_factory=frozenset)
 
 
 HEALTHY = Fault((), ())         # what Body.degrade restores: every gain 1
@@ -83,17 +82,17 @@ def fault(name: str, motor: int, strength: float, motors) -> Fault:
         return Fault(gain(-1.0), gain(-1.0))
     ones = (1.0,) * n
     if name == "stuck_wheel":
-        return Fault(gain(0.0), ones, torque_gain=gain(BRAKE_GAIN), needs=d.physical)
+        return Fault(gain(0.0), ones, torque_gain=gain(BRAKE_GAIN))
     if name == "weak_motor":
-        return Fault(gain(s), ones, torque_gain=gain(s), needs=d.physical)
+        return Fault(gain(s), ones, torque_gain=gain(s))
     if name == "encoder_scaled":
         return Fault(ones, gain(s))
     if name == "encoder_stuck":
         return Fault(ones, gain(0.0))
     if name == "floor_friction":
-        return Fault(ones, ones, floor_gain=s, needs=d.physical)
+        return Fault(ones, ones, floor_gain=s)
     if name == "heavy_chassis":
-        return Fault(ones, ones, mass_gain=s, needs=d.physical)
+        return Fault(ones, ones, mass_gain=s)
     return Fault(ones, ones, noise_gain=s)                                              # sensor_noise
 
 
