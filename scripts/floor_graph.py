@@ -24,15 +24,16 @@ import tempfile
 import time
 from pathlib import Path
 
-from hk_common.dataflow import STEP
+from hk_common.dataflow import STEP, offsets, publishes, reads
 from hk_h1.controllers import H1NodeParams
 
 ROOT = Path(__file__).resolve().parents[1]
 # node -> (inputs as (topic, step offset), outputs as (topic, every n-th step)): the project graph's step, as the
 # project's nodes take it too. The trivial nodes pair their inputs as the project's do (hk_common.joins.StepJoin),
-# so the floor pays what the graph pays for it. (H1's state at its default period.)
-NODES = {name: (list(role.reads), [(t, every or H1NodeParams.state_period) for t, every in role.publishes])
-         for name, role in STEP.items()}
+# so the floor pays what the graph pays for it. (H1's state at its default period; the paper's framework, without
+# a learning hold.)
+NODES = {name: (list(zip(reads(name), offsets(name))), [(t, every or H1NodeParams.state_period)
+                                                         for t, every in publishes(name)]) for name in STEP}
 RECORDER = "hk_recorder"
 
 

@@ -21,26 +21,32 @@ def context():
     rclpy.shutdown(context=ctx)
 
 
-@pytest.mark.parametrize("name, paradigm", [*((n, "p") for n in MODULES), ("hk_h2", "m")])
-def test_each_node_reads_and_publishes_what_the_step_declares(context, name, paradigm):
+# The parameters that give a node the learning hold's part (hk_prepost.hold), where it has one.
+HOLD = {"hk_pre": Parameter("learning_hold", value=3), "hk_h1": Parameter("learn_flag", value=True)}
+
+
+@pytest.mark.parametrize("name, paradigm, hold", [*((n, "p", False) for n in MODULES), ("hk_h2", "m", False),
+                                                  *((n, "p", True) for n in HOLD)])
+def test_each_node_reads_and_publishes_what_the_step_declares(context, name, paradigm, hold):
     node = importlib.import_module(MODULES[name]).NODE(context=context, namespace="/hk", parameter_overrides=[
         Parameter("motors", value=["fl", "fr", "rl", "rr"]), *([Parameter("paradigm", value=paradigm)]
-                                                                if name == "hk_h2" else [])])
+                                                                if name == "hk_h2" else []),
+        *([HOLD[name]] if hold else [])])
     try:
-        assert node.reads() == [f"/hk/{t}" for t in dataflow.reads(name)]          # in its join's order
+        assert node.reads() == [f"/hk/{t}" for t in dataflow.reads(name, hold)]          # in its join's order
         topics = {t for role in dataflow.STEP.values() for t, _ in role.publishes}
-        assert sorted(node.writes()) == sorted(f"/hk/{t}" for t in topics if dataflow.publisher(t, paradigm) == name)
+        assert sorted(node.writes()) == sorted(f"/hk/{t}" for t in topics
+                                               if dataflow.publisher(t, paradigm, hold) == name)
     finally:
         node.destroy_node()
 
 
 def test_what_follows_from_the_declaration():
     import floor_graph
-
-    from hk_bringup.readiness import data_flow
-    assert data_flow("p") == ("motor_commands", "pose", "wheel_velocities", "b", "sensors_c", "motors_c")
-    assert data_flow("m") == ("motor_commands", "pose", "wheel_velocities")       # no framework, no b
-    assert {n: inputs for n, (inputs, _) in floor_graph.NODES.items()} == {
-        n: list(role.reads) for n, role in dataflow.STEP.items()}
+    assert dataflow.needed("p") == ("motor_commands", "pose", "wheel_velocities", "b", "sensors_c", "motors_c")
+    assert set(dataflow.needed("p", hold=True)) - set(dataflow.needed("p")) == {"learn"}
+    assert dataflow.needed("m") == ("motor_commands", "pose", "wheel_velocities")       # no framework, no b
+    assert {n: inputs for n, (inputs, _) in floor_graph.NODES.items()} == {         # the paper's step: no hold
+        n: list(zip(dataflow.reads(n), dataflow.offsets(n))) for n in dataflow.STEP}
     assert dataflow.publisher("motor_commands", "m") == "hk_h2" and dataflow.publisher("b", "m") is None
     assert dataflow.periodic() == {"h1_state"}

@@ -61,7 +61,7 @@ def test_the_readme_lists_every_topic_with_its_layout():
     rows = {m[1]: m[2] for m in re.finditer(r"^\| `(\w+)` \| ([^|]*) \|", text, re.M)}
     missing = [t for t in (*TOPIC_NAMES, *STANDARD_TOPICS) if t not in rows]
     assert not missing, f"the README's topic tables lack {missing}"
-    layouts = topic_table(Nimm4.MOTORS)
+    layouts = topic_table(Nimm4.MOTORS, hold=True)
     for topic in TOPIC_NAMES:
         if topic != "h1_state":                    # (its layout is the controller's: the row says so)
             assert rows[topic].startswith(", ".join(layouts[topic])), (topic, rows[topic], layouts[topic])
@@ -74,11 +74,10 @@ def test_the_readmes_topic_table_says_who_publishes_and_reads_each_topic_as_the_
         r"^\| `(\w+)` \|[^|]*\|[^|]*\| ([^|]*) \| ([^|]*) \|$", text, re.M)}
     for topic in dict.fromkeys(t for role in dataflow.STEP.values() for t, _ in role.publishes):
         publisher, readers = rows[topic]
-        in_m = dataflow.publisher(topic, "m")
-        assert publisher == dataflow.publisher(topic) + (f" (m: {in_m})" if in_m != dataflow.publisher(topic)
-                                                         and in_m else ""), (topic, publisher)
+        in_p, in_m = dataflow.publisher(topic, hold=True), dataflow.publisher(topic, "m")
+        assert publisher == in_p + (f" (m: {in_m})" if in_m != in_p and in_m else ""), (topic, publisher)
         listed = readers.partition(" (")[0] if not readers.startswith("(") else ""
-        assert sorted(r for r in listed.split(", ") if r) == sorted(dataflow.readers(topic)), (topic, readers)
+        assert sorted(r for r in listed.split(", ") if r) == sorted(dataflow.readers(topic, hold=True)), topic
 
 
 def test_scripts_are_called_one_way():

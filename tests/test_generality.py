@@ -63,8 +63,28 @@ def test_the_papers_framework_has_no_hold_and_sox_as_published_is_fully_coupled(
     cfg = load_experiment(ROOT / "config" / "paper.yaml")
     assert cfg.learning_hold == 0 and SoxConfig().coupled
     run = Run(cfg)
-    assert run.hold is None
+    assert run.framework.hold is None
     run.close()
+
+
+def test_the_hold_is_the_frameworks_key_that_a_sweep_sets_and_a_run_tells_h1_of(tmp_path):
+    from hk_common.config import ConfigError
+    cfg = load_experiment(ROOT / "config" / "paper.yaml").with_changes(prepost={"learning_hold": 2})
+    assert cfg.learning_hold == 2 and "learn" in cfg.topics
+    params = cfg.to_params()
+    assert [params[f"/**/{n}"]["ros__parameters"]["learning_hold"] for n in ("hk_pre", "hk_post")] == [2, 2]
+    assert params["/**/hk_h1"]["ros__parameters"]["learn_flag"] is True
+    cfg.dump(tmp_path / "config.yaml")
+    assert load_experiment(tmp_path / "config.yaml") == cfg             # a run directory's config reads back
+    run = Run(cfg)
+    assert run.framework.hold.steps == 2
+    run.close()
+    without = load_experiment(tmp_path / "config.yaml", paradigm="m")
+    assert without.learning_hold == 0 and "learn" not in without.topics   # no framework, no hold
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("/**/hk_h1: {ros__parameters: {learn_flag: true}}\n")  # H1 would wait for a flag none sends
+    with pytest.raises(ConfigError, match="learn_flag.*leave it out"):
+        load_experiment(bad)
 
 
 @pytest.mark.slow

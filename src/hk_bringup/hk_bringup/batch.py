@@ -17,7 +17,6 @@ from hk_common.paradigms import PARADIGMS
 from hk_common.seeding import derive_rng, derive_seed
 from hk_common.task import GoalReferee
 from hk_h1.controllers import CONTROLLERS
-from hk_h1.hold import LearningHold
 from hk_h2.goal_controller import Decision, GoalController
 from hk_h2.qlearning import load_tables
 from hk_prepost.framework import Framework
@@ -30,7 +29,8 @@ from .results import summarize, trace_columns, trace_row, write_run_dir
 def make_framework(cfg: ExperimentConfig) -> Framework:
     """The run's H1 controller (one sensor per motor, seeded from the run) in its pre-/post-processing."""
     n = len(cfg.motors)
-    return Framework(CONTROLLERS[cfg.h1_controller](n, n, derive_rng(cfg.seed, "h1"), cfg.h1), cfg.prepost.make(n))
+    return Framework(CONTROLLERS[cfg.h1_controller](n, n, derive_rng(cfg.seed, "h1"), cfg.h1), cfg.prepost.make(n),
+                     cfg.prepost.make_hold())
 
 
 class Run:
@@ -45,7 +45,6 @@ class Run:
         self.h2 = GoalController(cfg.h2, cfg.task, cfg.motors, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"),
                                  tables)
         self.framework = make_framework(cfg) if PARADIGMS[cfg.paradigm].framework else None
-        self.hold = LearningHold(cfg.learning_hold) if self.framework and cfg.learning_hold else None
         self.obs = self.sim.reset(derive_seed(cfg.seed, "sim"))
         self.referee.follow(self.obs.step, self.obs.pose)        # (every observation is refereed when it comes)
 
@@ -62,7 +61,7 @@ class Run:
             b = np.ones(len(self.cfg.motors))
         else:
             self.framework.prepost.request(b)
-            command = self.framework.step(obs.wheel, self.hold is None or self.hold.learns(self.framework.prepost.b))
+            command = self.framework.step(obs.wheel)
             b = self.framework.prepost.b
         self.obs = self.sim.step(command)
         self.referee.follow(self.obs.step, self.obs.pose)

@@ -56,7 +56,7 @@ NODE_PARAMS = {"hk_sim": SimNodeParams, "hk_pre": NodeParams, "hk_h1": H1NodePar
 TASK_KEYS = {f.name for f in dataclasses.fields(TaskConfig)}      # under /** only: hk_sim and hk_h2 read them
 ROS_KEYS = {"use_sim_time"}                                        # what rclpy declares on every node itself
 # Node parameters the configuration holds in fields of its own, that the body defines, or that a run sets itself.
-HELD = {"seed", "controller", "control_dt", "q_table_in", "stepping", "motors"}
+HELD = {"seed", "controller", "control_dt", "q_table_in", "stepping", "motors", "learn_flag"}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,13 +83,16 @@ class ExperimentConfig:
 
     @property
     def topics(self) -> dict[str, tuple[str, ...]]:
-        """The topics' layouts for this run: its body's motors, its H1's internals on h1_state."""
-        return topic_table(self.motors, controller_class(self.h1_controller).internal_names(self.motors))
+        """The topics' layouts for this run: its body's motors, its H1's internals on h1_state; the learning
+        hold's topic only with a hold (hk_common.dataflow)."""
+        return topic_table(self.motors, controller_class(self.h1_controller).internal_names(self.motors),
+                           hold=bool(self.learning_hold))
 
     @property
     def learning_hold(self) -> int:
-        """hk_h1's learning hold (hk_h1.hold): steps H1 acts without learning after b changes; 0 unless set."""
-        return self.node_params.get("hk_h1", {}).get("learning_hold", 0)
+        """The framework's learning hold (hk_prepost.hold): steps H1 acts without learning after b changes; 0 in
+        the paper's framework and in a paradigm without the framework."""
+        return self.prepost.learning_hold if PARADIGMS[self.paradigm].framework else 0
 
     @property
     def steps(self) -> int:
@@ -127,7 +130,8 @@ class ExperimentConfig:
         return {"/**": section({"seed": self.seed, "motors": list(self.motors), **as_dict(self.task)}),
                 "/**/hk_sim": section({**as_dict(self.sim), **extra["hk_sim"]}),
                 "/**/hk_pre": section({**as_dict(self.prepost), **extra["hk_pre"]}),
-                "/**/hk_h1": section({"controller": self.h1_controller, **as_dict(self.h1), **extra["hk_h1"]}),
+                "/**/hk_h1": section({"controller": self.h1_controller, **as_dict(self.h1),
+                                      "learn_flag": bool(self.prepost.learning_hold), **extra["hk_h1"]}),
                 "/**/hk_post": section({**as_dict(self.prepost), **extra["hk_post"]}),
                 "/**/hk_h2": section({**as_dict(self.h2), "control_dt": self.sim.control_dt,
                                       "q_table_in": self.q_table_in, **extra["hk_h2"]})}
@@ -285,6 +289,9 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
     cfg = ExperimentConfig(seed, configs["hk_sim"], task, configs["hk_h1"], configs["hk_pre"], h2,
                            params["hk_h2"].q_table_in, params["hk_h1"].controller,
                            {n: values for n, values in node_params.items() if values})
+    if "learn_flag" in given["hk_h1"] and params["hk_h1"].learn_flag != bool(cfg.prepost.learning_hold):
+        raise ConfigError(f"{where}: hk_h1 'learn_flag' must say whether the framework has a learning hold "
+                          f"(hk_pre's learning_hold: {cfg.prepost.learning_hold}); leave it out, the run sets it")
     given_motors = {params[n].motors for n in SECTIONS if "motors" in given[n]}
     if given_motors - {cfg.motors}:
         raise ConfigError(f"{where}: 'motors' {sorted(map(list, given_motors))} differs from the body's "

@@ -19,7 +19,7 @@ from __future__ import annotations
 import fnmatch
 from dataclasses import dataclass, field
 
-from hk_common.dataflow import needed
+from hk_common.dataflow import HOLD_TOPICS, needed
 
 RECORDER = "hk_recorder"
 SETTLE_S = 0.5          # s the graph must look ready before the start: far above a local match's milliseconds
@@ -35,11 +35,6 @@ class GraphView:
     reports: dict[str, dict[str, str]] = field(default_factory=dict)  # node -> its latest /diagnostics values
     diagnostics: set[str] = field(default_factory=set)                # nodes that publish /diagnostics
     start_ready: bool = False
-
-
-def data_flow(paradigm: str) -> tuple[str, ...]:
-    """The topics a lock-step step cannot do without (hk_common.dataflow)."""
-    return needed(paradigm)
 
 
 def parse_wait_for(text: str) -> tuple[str, int]:
@@ -67,11 +62,12 @@ def pairs(text: str) -> dict[str, int]:
 
 def problems(view: GraphView, nodes: set[str], paradigm: str, topics, wait_for=()) -> list[str]:
     """What keeps the graph from starting, each as a phrase for a message; empty when it may start.
-    ``topics`` are all topics of the contract, ``wait_for`` (pattern, count) pairs."""
+    ``topics`` are all topics of the run's contract (a learning hold's among them only in a run with one),
+    ``wait_for`` (pattern, count) pairs."""
     out = [f"node {n}" for n in sorted(nodes - view.nodes)]
     if not view.start_ready:
         out.append("the service hk_sim/start")
-    for t in data_flow(paradigm):
+    for t in needed(paradigm, hold=bool(HOLD_TOPICS & set(topics))):      # what a step cannot do without
         if not view.publishers.get(t):
             out.append(f"a publisher of {t}")
         if not [n for n in view.subscribers.get(t, []) if n != RECORDER]:

@@ -105,7 +105,7 @@ class HkNode(Node):
         if not self.params.motors:
             raise SystemExit(f"{self.get_fully_qualified_name()}: 'motors' is empty: give the robot's motor names "
                              f"(the run's parameters file sets them under /**)")
-        self.topics = topic_table(self.params.motors)
+        self.topics = topic_table(self.params.motors, hold=True)      # (every layout a node may use)
         if not isinstance(config_cls, type):
             try:
                 config_cls = config_cls(self.params)

@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 # Topic names, relative: they live in the graph's namespace (/hk by default) and can be remapped with -r.
 TOPIC_NAMES = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b", "h2_status",
-               "h1_state")
+               "h1_state", "learn")
 
 # Beside the contract, the simulator publishes the simulation in ROS's standard types (hk_sim.views): topic ->
 # type. Not part of the lock-step loop (keep-last; nothing waits for them); the recorder records them.
@@ -33,13 +33,15 @@ def h1_state_layout(internals: Sequence[str]) -> tuple[str, ...]:
     return ("step", *internals)
 
 
-def topic_table(motors: Sequence[str], h1_internals: Sequence[str] | None = None) -> dict[str, tuple[str, ...]]:
+def topic_table(motors: Sequence[str], h1_internals: Sequence[str] | None = None,
+                hold: bool = False) -> dict[str, tuple[str, ...]]:
     """Each topic's entries for a robot with these motors, in order (one sensor per motor), and an H1 that shows
-    ``h1_internals`` (by default the homeokinetic controller's: E and the diagonals of C and A)."""
+    ``h1_internals`` (by default the homeokinetic controller's: E and the diagonals of C and A); with ``hold``,
+    the topic of the framework's learning hold as well (only a run with one has it: hk_common.dataflow)."""
     m = tuple(motors)
     if h1_internals is None:
         h1_internals = ("E",) + tuple(f"C_{w}" for w in m) + tuple(f"A_{w}" for w in m)
-    return {
+    table = {
         "wheel_velocities": ("step",) + m,                              # x^R, sim -> pre, h2
         "pose": POSE,                                                   # sim -> h2
         "task": TASK,      # the goal task's referee (in the simulator's node), sim -> h2: the goal, what is reached
@@ -50,6 +52,9 @@ def topic_table(motors: Sequence[str], h1_internals: Sequence[str] | None = None
         "h2_status": H2_STATUS,
         "h1_state": h1_state_layout(h1_internals),
     }
+    if hold:
+        table["learn"] = ("step", "learn")     # pre -> h1: 1 H1 learns from step k's sensors, 0 it does not
+    return table
 
 
 def sides(motors: Sequence[str]) -> tuple[list[int], list[int]]:

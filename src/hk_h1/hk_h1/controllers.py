@@ -29,6 +29,6 @@ class H1NodeParams(NodeParams):
                             read_only=True)
     h1_state_out: str = param("", "where to save the controller's state at shutdown (empty: not saved)",
                               read_only=True)
-    learning_hold: int = param(0, "act without learning for this many steps after b changes (0: learn every step, "
-                               "the paper's framework; > 0: the node also subscribes to b; docs/generality.md)",
-                               lo=0, hi=1000, read_only=True)
+    learn_flag: bool = param(False, "also join the topic learn (the framework's learning hold, hk_prepost.hold) and "
+                             "act without learning at the steps it says 0; a run sets it from hk_pre's "
+                             "learning_hold", read_only=True)

@@ -5,14 +5,14 @@ The `controller` parameter (fixed at start) picks the core from hk_h1.controller
 controller by default, or another of hk_h1.controllers; the node declares that controller's parameters.
 h1_state carries what the controller shows of itself (``internals``), named by its ``internal_names`` (the
 homeokinetic controller: its error E and the diagonals of its controller matrix C and model matrix A).
-With `learning_hold` > 0 the node also subscribes to b and acts without learning for that many steps after b
-changes (hk_h1.hold).
+With `learn_flag` (a run sets it where the framework has a learning hold, hk_prepost.hold) the node also joins
+the pre-processing's per-step flag `learn` and acts without learning where it is 0: H1 knows nothing of b.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from hk_common.dataflow import STEP
+from hk_common.dataflow import offsets, reads
 from hk_common.joins import make_join
 from hk_common.node import HkNode
 from hk_common.seeding import derive_rng
@@ -21,7 +21,6 @@ from hk_common.topics import h1_state_layout
 
 from .controller import save_state
 from .controllers import CONTROLLERS, H1NodeParams
-from .hold import LearningHold
 
 
 class H1Node(HkNode):
@@ -34,21 +33,17 @@ class H1Node(HkNode):
         self.topics["h1_state"] = h1_state_layout(cls.internal_names(self.params.motors))
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
-        # With a learning hold the node also follows b: step k's sensors were divided by b_{k-1} (hk_h1.hold).
-        hold = self.params.learning_hold
-        self.hold = LearningHold(hold) if hold else None
-        (sensors, offset), = STEP["hk_h1"].reads
-        self.join = make_join(self.params.stepping, 2 if hold else 1, self.act,
-                              offsets=[offset, -1] if hold else [offset])
-        self.subscribe(sensors, lambda step, x: self.reject_if(self.join.push(0, step, x)))
-        if hold:
-            self.subscribe("b", lambda step, b: self.reject_if(self.join.push(1, step, b)))
+        topics = reads("hk_h1", self.params.learn_flag)         # sensors_c (and learn), hk_common.dataflow
+        self.join = make_join(self.params.stepping, len(topics), self.act,
+                              offsets=offsets("hk_h1", self.params.learn_flag))
+        for i, topic in enumerate(topics):
+            self.subscribe(topic, lambda step, v, i=i: self.reject_if(self.join.push(i, step, v)))
 
     def on_config(self, new_config, changes) -> None:
         self.controller.set_params(changes)
 
     def act(self, step: int, inputs) -> None:
-        learns = self.hold is None or self.hold.learns(inputs[1])
+        learns = len(inputs) == 1 or inputs[1][0] != 0.0
         y = (self.controller.step if learns else self.controller.step_no_learning)(np.asarray(inputs[0]))
         self.pub_motors.send(step, y)
         period = self.params.state_period

@@ -85,17 +85,19 @@ class PrePost:
 
 
 class Framework:
-    """A controller wrapped by the pre-/post-processing: robot-side x^R -> y^R, controller sees only x^C -> y^C."""
+    """A controller wrapped by the pre-/post-processing: robot-side x^R -> y^R, controller sees only x^C -> y^C;
+    with a learning ``hold`` (hk_prepost.hold) the controller learns only where the hold lets it."""
 
-    def __init__(self, controller, prepost: PrePost):
+    def __init__(self, controller, prepost: PrePost, hold=None):
         if controller.sensors != prepost.sensors or controller.motors != prepost.motors:
             raise FactorError(f"controller is {controller.sensors} -> {controller.motors}, framework is "
                               f"{prepost.sensors} -> {prepost.motors}")
-        self.controller, self.prepost = controller, prepost
+        self.controller, self.prepost, self.hold = controller, prepost, hold
         self.x_c = np.zeros(prepost.sensors)
         self.y_c = np.zeros(prepost.motors)
 
-    def step(self, x_robot, learn: bool = True) -> np.ndarray:
+    def step(self, x_robot) -> np.ndarray:
+        learn = self.hold is None or self.hold.learns(self.prepost.b)     # (the b the sensors are divided by)
         self.x_c = self.prepost.pre(x_robot)
         self.y_c = (self.controller.step if learn else self.controller.step_no_learning)(self.x_c)
         return self.prepost.post(self.y_c)

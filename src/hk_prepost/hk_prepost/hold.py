@@ -1,5 +1,5 @@
-"""The learning hold: H1 acts without learning for a few control steps after the framework's b changes. Imports no
-rclpy.
+"""The learning hold: the framework lets H1 act without learning for a few control steps after b changes. Imports
+no rclpy.
 
 The paper's framework keeps H1's sensorimotor loop unchanged by b only once the wheels have reached their new
 rates (x^R = b y^C, so x^C = y^C). For a step or two after b changes they have not, and x^C jumps by up to the
@@ -7,7 +7,8 @@ ratio of the two b. A controller that learns the correlations between its channe
 derivatives of its sensors (DEP) takes those jumps, which H2's switching makes all the time, for the body's own
 dynamics, and learns them (docs/generality.md). With ``steps`` > 0 it does not learn from them: the steps
 k+1 .. k+steps after a change of b at step k are run with ``step_no_learning``. ``steps`` = 0 is the paper's
-framework.
+framework. The hold is the framework's (the wiring's), not H1's: H1 is told only whether it learns (in the graph,
+by the pre-processing node on the topic ``learn``), and knows nothing of b.
 """
 from __future__ import annotations
 

@@ -1,8 +1,8 @@
-"""The learning hold (hk_h1.hold): which steps H1 learns at, around changes of b."""
+"""The learning hold (hk_prepost.hold): which steps H1 learns at, around changes of b."""
 import numpy as np
 import pytest
 
-from hk_h1.hold import LearningHold
+from hk_prepost.hold import LearningHold
 
 LEFT, STRAIGHT = [0.5, 1.0, 0.5, 1.0], [1.0, 1.0, 1.0, 1.0]
 
