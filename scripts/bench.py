@@ -7,7 +7,8 @@ Each figure is the median of R repeats, every repeat measured in the same proces
 compare like with like on a shared, noisy machine. It is not a test: it asserts nothing and prints targets beside
 the figures. Each benchmark is a module of scripts/benchmarks/; what it measured goes into --results (default
 docs/bench/, which the repository keeps) as NAME.json with when, on what commit and at what load it was measured,
-and all of this run's figures into --json.
+and all of this run's figures into --json; from docs/bench/ it makes the performance tables of the README and of
+docs/performance.md (benchmarks/tables.py).
 """
 from __future__ import annotations
 
@@ -23,8 +24,11 @@ from pathlib import Path
 from benchmarks import BENCHES, RESULTS
 from benchmarks.common import ROOT
 from benchmarks.contact import CONTACT_BEFORE, contact_child
+from benchmarks.tables import tables_in
 
 from hk_common.files import write_atomic
+
+KEPT = ROOT / "docs" / "bench"
 
 
 def provenance() -> dict:
@@ -43,8 +47,9 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=2000, help="control steps per measurement (default 2000)")
     ap.add_argument("--repeats", type=int, default=5, help="repeats per figure, the median is kept (default 5)")
     ap.add_argument("--json", type=Path, default=Path("runs/bench.json"), help="where to write all the figures")
-    ap.add_argument("--results", type=Path, default=ROOT / "docs" / "bench", help="where each benchmark's figures "
-                    "go as NAME.json (default docs/bench/, kept in the repository)")
+    ap.add_argument("--results", type=Path, default=KEPT, help="where each benchmark's figures go as NAME.json "
+                    "(default docs/bench/, kept in the repository; there, the README's and docs/performance.md's "
+                    "tables are made from them)")
     ap.add_argument("--graph-steps", type=int, default=3000, help="control steps of the graph benchmark")
     ap.add_argument("--graph-rounds", type=int, default=3, help="rounds of the graph benchmark (default 3)")
     ap.add_argument("--before", default=CONTACT_BEFORE, help="git revision of the simulator the contact benchmark "
@@ -73,6 +78,10 @@ def main(argv=None) -> int:
     args.json.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(args.json, json.dumps(results, indent=2))
     print(f"\nwrote {args.json} and {args.results}/NAME.json for each benchmark run")
+    if args.results.resolve() == KEPT.resolve():           # the repository's kept figures: its pages follow them
+        for page, readme in ((ROOT / "README.md", True), (ROOT / "docs" / "performance.md", False)):
+            write_atomic(page, tables_in(page.read_text(), KEPT, readme))
+        print("wrote the performance tables of README.md and docs/performance.md from docs/bench/")
     return 0
 
 

@@ -10,7 +10,7 @@ from graph_helpers import ROOT
 def test_every_benchmark_module_registers_its_benchmarks_in_order():
     from benchmarks import BENCHES
     modules = {fn.__module__.rpartition(".")[2] for fn in BENCHES.values()}
-    files = {p.stem for p in (ROOT / "scripts" / "benchmarks").glob("*.py")} - {"__init__", "common"}
+    files = {p.stem for p in (ROOT / "scripts" / "benchmarks").glob("*.py")} - {"__init__", "common", "tables"}
     assert modules == files
     names = list(BENCHES)
     assert names.index("simulator") < names.index("controller")       # the controller reads the simulator's figure
@@ -25,3 +25,27 @@ def test_a_benchmark_writes_its_figures_with_their_provenance(tmp_path):
     assert set(kept["measured"]) >= {"date", "commit", "cpus", "load_before", "load_after"}
     assert kept["options"]["steps"] == 50 and kept["figures"]["h1_exact_step_us"] > 0
     assert json.loads((tmp_path / "all.json").read_text())["controller"] == kept["figures"]
+
+
+def test_the_performance_tables_of_the_readme_and_docs_are_the_kept_figures():
+    from benchmarks import BENCHES
+    from benchmarks.tables import HEADLINES, tables_in
+    kept = ROOT / "docs" / "bench"
+    assert set(HEADLINES) == set(BENCHES)                               # every benchmark has its row
+    for page, readme in ((ROOT / "README.md", True), (ROOT / "docs" / "performance.md", False)):
+        text = page.read_text()
+        assert tables_in(text, kept, readme) == text, f"{page.name}: its table is not docs/bench/ (bench.py makes it)"
+    for name in [p.stem for p in kept.glob("*.json")]:                 # every headline names a figure there is
+        figures = json.loads((kept / f"{name}.json").read_text())["figures"]
+        assert not [key for key, _ in HEADLINES[name][1] if key not in figures and "skipped" not in figures], name
+
+
+def test_a_table_is_made_from_the_files_it_is_given(tmp_path):
+    from benchmarks.tables import README_END, README_START, tables_in
+    (tmp_path / "env.json").write_text(json.dumps({"measured": {"date": "2026-12-22T10:00:00+00:00", "commit": "abc",
+                                                                "cpus": 2, "load_before": [0.5, 0.4, 0.3]},
+                                                   "figures": {"env_control_steps_per_s": 1250.4, "env_vs_batch": 0.981,
+                                                               "target": "within 10 %"}}))
+    page = tables_in(f"intro\n{README_START}\nstale table\n{README_END}\nrest", tmp_path, readme=True)
+    assert "control steps/s 1,250; env / batch 0.981 | within 10 % | 2026-12-22, abc, 2 cores, load 0.5 |" in page
+    assert "stale" not in page and page.endswith("rest") and "Not measured into docs/bench/ yet: graph" in page

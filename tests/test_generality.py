@@ -109,3 +109,67 @@ def test_the_script_runs_every_form_resumably_and_tabulates_it(tmp_path):
     assert (out / "goals.png").stat().st_size > 10_000
     again = script()
     assert again.returncode == 0 and again.stdout.count("2 already done") == 2
+
+
+def test_the_pages_figures_are_those_of_the_files_the_scripts_kept():
+    """docs/generality.md's variants table and a sample of its account's figures, against
+    generality_variants.csv and generality_mechanisms.json (scripts/generality_variants.py --publish) and the
+    main table's runs (generality_results.csv)."""
+    import json
+
+    from generality_variants import table
+    docs = ROOT / "docs"
+    page = (docs / "generality.md").read_text()
+    text = " ".join(page.split())
+    with open(docs / "generality_variants.csv", newline="") as f:
+        variants = [{**r, "seed": int(r["seed"]), "goals_normal": int(r["goals_normal"]),
+                     "goals_defect": int(r["goals_defect"])} for r in csv.DictReader(f)]
+    assert "\n".join(table(variants)) in page
+    m = json.loads((docs / "generality_mechanisms.json").read_text())
+    first = m["response"]["1"]
+    assert (f"median {first['after_1'][1]:.2f} [quartiles {first['after_1'][0]:.2f}, {first['after_1'][2]:.2f}] and "
+            f"{first['after_2'][1]:.2f} [{first['after_2'][0]:.2f}, {first['after_2'][2]:.2f}] over "
+            f"{first['changes']} changes in seed 1") in text
+
+    def span(form: str, how: str, key: str) -> list[float]:
+        return sorted(m[form][f"{how}_seed{s}"][key] for s in (1, 2, 3))
+    same, cross = span("sox_coupled", "framework", "same_side"), span("sox_coupled", "framework", "between_sides")
+    assert f"+{same[0]:.2f} to +{same[-1]:.2f} between wheels of one side and {cross[-1]:.2f} to {cross[0]:.2f}" in text
+    yaw, speed = span("sox_coupled", "turn_left_held", "yaw_rate"), span("sox_coupled", "turn_left_held", "speed")
+    assert f"{yaw[0]:.2f}-{yaw[-1]:.2f} rad/s to the left at {speed[0]:.2f}-{speed[-1]:.2f} m/s" in text
+    yaw, speed = span("dep_theta2", "turn_left_held", "yaw_rate"), span("dep_theta2", "turn_left_held", "speed")
+    assert f"turns at {yaw[0]:.2f}-{yaw[-1]:.2f} rad/s at {speed[0]:.2f}-{speed[-1]:.2f} m/s" in text
+    rolls = m["dep_alone_seed2"]["time_dist2"]
+    assert f"{rolls['speed']:.2f} m/s and moving {100 * rolls['moving']:.0f} % of the time at theta = 2" in text
+    with open(docs / "generality_results.csv", newline="") as f:
+        later = [r for r in csv.DictReader(f) if r["paradigm"] == "p" and int(r["seed"]) >= 5]
+    for form in ("sox", "dep"):
+        mine = [r for r in later if r["form"] == form]
+        means = [np.mean([int(r[f"goals_{case}"]) for r in mine]) for case in ("normal", "defect")]
+        assert f"{means[0]:.1f} / {means[1]:.1f}" in text, form
+
+
+def test_the_variants_script_runs_each_variant_once_and_publishes_its_table(tmp_path):
+    import generality_variants as gv
+    placed = gv.variant_tasks(gv.DEP, [1])
+    tasks = {t for _, _, t in placed}
+    assert len(placed) == 8 and len(tasks) == 7                  # dep.yaml's own hold 3 is one run, in two rows
+    assert {dict(t.values).get("prepost.learning_hold") for t in tasks} == {0, 3, 4, 6}
+    rows = [{"row": row, "column": column, "seed": 1, "goals_normal": 3, "goals_defect": 2}
+            for row, (_, _, cells) in gv.VARIANTS.items() for column in cells]
+    (tmp_path / "out").mkdir()
+    for name in ("variants.csv", "mechanisms.json"):
+        (tmp_path / "out" / name).write_text("kept\n")
+    (tmp_path / "generality.md").write_text(f"head\n{gv.TABLE_START}\nstale table\n{gv.TABLE_END}\ntail\n")
+    gv.publish(tmp_path / "out", rows, docs_dir=tmp_path)
+    page = (tmp_path / "generality.md").read_text()
+    assert "| DEP, theta = 1 | no hold: 3.0 / 2.0 | hold 4: 3.0 / 2.0 |" in page and "stale" not in page
+    assert page.startswith("head\n") and page.endswith("tail\n")
+    assert (tmp_path / "generality_variants.csv").read_text() == "kept\n"
+
+
+def test_the_wheels_response_to_a_change_of_b_is_measured_toward_the_command_in_force():
+    import generality_variants as gv
+    response = gv.wheel_response(load_experiment(ROOT / "config" / "paper.yaml"), (60.0, 75.0))
+    assert response["changes"] > 10
+    assert 0.2 < response["after_1"][1] < response["after_2"][1] < 1.3
