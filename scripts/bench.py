@@ -36,8 +36,9 @@ def provenance() -> dict:
     commit = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short", "HEAD"], capture_output=True,
                             text=True).stdout.strip()
     # (whether the code that ran differs from the commit: the pages that bench.py itself writes do not count)
-    dirty = bool(subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no", "--", ".",
-                                 ":!docs", ":!README.md", ":!CHANGELOG.md"], capture_output=True, text=True).stdout.strip())
+    code = [".", ":!docs", ":!README.md", ":!CHANGELOG.md"]
+    dirty = bool(subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=no", "--", *code],
+                                capture_output=True, text=True).stdout.strip())
     return {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
             "commit": commit + ("+changes" if dirty else ""), "python": sys.version.split()[0],
             "platform": platform.platform(), "cpus": os.cpu_count(), "load_before": os.getloadavg()}

@@ -274,7 +274,8 @@ class Supervisor:
         dump_graph(self.run_dir / "graph.yaml", self.namespace, self.graph_specs)     # (for --rerun)
         if self.viewer is not None:      # the viewer draws the simulator's arena; the task it has from /**
             host, port = self.viewer
-            viewer = {**doc["/**/hk_sim"]["ros__parameters"], "host": host, "port": port}
+            viewer = {**doc["/**/hk_sim"]["ros__parameters"], "host": host, "port": port,
+                      "learn_topic": bool(self.cfg.learning_hold)}
             for key in SimNodeParams.__dataclass_fields__.keys() - NodeParams.__dataclass_fields__.keys():
                 viewer.pop(key, None)
             (self.run_dir / "viewer.yaml").write_text(yaml.safe_dump({f"/**/{VIEWER}": {"ros__parameters": viewer}},

@@ -48,6 +48,7 @@ from hk_common.topics import (
     TASK,
     BadMessage,
     check,
+    topic_table,
 )
 from hk_sim.config import SimConfig, all_sim_keys
 
@@ -66,6 +67,8 @@ ACTIVE_GOAL = TASK.index("active_goal")
 @dataclass(frozen=True)
 class ViewerParams(NodeParams):
     port: int = param(8765, "TCP port of the Foxglove WebSocket server", lo=1, hi=65535, read_only=True)
+    learn_topic: bool = param(False, "offer the framework's learning-hold topic learn too (a run sets it where it "
+                              "has a hold)", read_only=True)
     host: str = param("127.0.0.1", "address the server binds to (0.0.0.0: every interface)", read_only=True)
     rate: float = param(30.0, "updates a wall-clock second: each sends the newest message of every topic and the "
                         "scene", lo=0.0, hi=1000.0, lo_open=True)
@@ -108,7 +111,7 @@ class ViewerNode(HkNode):
         ns = self.get_namespace().rstrip("/")
         self.dt_ns = round(self.config.control_dt * 1e9)
         self.scene = SceneBuilder(self.config, self.task)
-        self.types = {f"{ns}/{t}": FLOAT_ARRAY for t in self.topics}
+        self.types = {f"{ns}/{t}": FLOAT_ARRAY for t in topic_table(self.params.motors, hold=self.params.learn_topic)}
         self.types.update({f"{ns}/{t}": msg_type for t, msg_type in STANDARD_TOPICS.items()})
         self.types[CLOCK_TOPIC] = CLOCK_TYPE
         ros_schema = {name: Schema(name=name, encoding="ros2msg", data=definition(name).encode())
