@@ -112,9 +112,9 @@ def test_the_script_runs_every_form_resumably_and_tabulates_it(tmp_path):
 
 
 def test_the_pages_figures_are_those_of_the_files_the_scripts_kept():
-    """docs/generality.md's variants table and a sample of its account's figures, against
-    generality_variants.csv and generality_mechanisms.json (scripts/generality_variants.py --publish) and the
-    main table's runs (generality_results.csv)."""
+    """docs/generality.md's tables and a sample of its account's figures, against generality_variants.csv and
+    generality_mechanisms.json (scripts/generality_variants.py --publish) and the main table's runs
+    (generality_results.csv, scripts/generality.py)."""
     import json
 
     from generality_variants import table
@@ -141,11 +141,20 @@ def test_the_pages_figures_are_those_of_the_files_the_scripts_kept():
     assert f"turns at {yaw[0]:.2f}-{yaw[-1]:.2f} rad/s at {speed[0]:.2f}-{speed[-1]:.2f} m/s" in text
     rolls = m["dep_alone_seed2"]["time_dist2"]
     assert f"{rolls['speed']:.2f} m/s and moving {100 * rolls['moving']:.0f} % of the time at theta = 2" in text
+    from generality import FORMS
+
+    from hk_bringup.experiments import goals, spread
     with open(docs / "generality_results.csv", newline="") as f:
-        later = [r for r in csv.DictReader(f) if r["paradigm"] == "p" and int(r["seed"]) >= 5]
+        runs = [{**r, "seed": int(r["seed"]), "goals_normal": int(r["goals_normal"]),
+                 "goals_defect": int(r["goals_defect"])} for r in csv.DictReader(f)]
+    for form, (label, _, _) in FORMS.items():               # the main table, every cell of it
+        mine = [r for r in runs if r["form"] == form]
+        cells = [spread(goals(mine, p, case)) for p in "hp" for case in ("normal", "defect")]
+        assert f"| {label} | {' | '.join(cells)} |" in page, form
+    later = [r for r in runs if r["paradigm"] == "p" and r["seed"] >= 5]
     for form in ("sox", "dep"):
         mine = [r for r in later if r["form"] == form]
-        means = [np.mean([int(r[f"goals_{case}"]) for r in mine]) for case in ("normal", "defect")]
+        means = [np.mean([r[f"goals_{case}"] for r in mine]) for case in ("normal", "defect")]
         assert f"{means[0]:.1f} / {means[1]:.1f}" in text, form
 
 
