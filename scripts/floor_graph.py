@@ -24,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from hk_common.dataflow import STEP, offsets, publishes, reads
+from hk_common.dataflow import STEP, inputs, publishes
 from hk_h1.controllers import H1NodeParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,8 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 # project's nodes take it too. The trivial nodes pair their inputs as the project's do (hk_common.joins.StepJoin),
 # so the floor pays what the graph pays for it. (H1's state at its default period; the paper's framework, without
 # a learning hold.)
-NODES = {name: (list(zip(reads(name), offsets(name))), [(t, every or H1NodeParams.state_period)
-                                                         for t, every in publishes(name)]) for name in STEP}
+NODES = {name: (inputs(name), [(t, every or H1NodeParams.state_period) for t, every in publishes(name)])
+         for name in STEP}
 RECORDER = "hk_recorder"
 
 

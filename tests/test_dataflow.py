@@ -2,6 +2,7 @@
 declaration says, its joins in the declared order, and what follows from it (readiness, the floor graph) is it."""
 import importlib
 
+import numpy as np
 import pytest
 import rclpy
 from rclpy.context import Context
@@ -47,6 +48,29 @@ def test_what_follows_from_the_declaration():
     assert set(dataflow.needed("p", hold=True)) - set(dataflow.needed("p")) == {"learn"}
     assert dataflow.needed("m") == ("motor_commands", "pose", "wheel_velocities")       # no framework, no b
     assert {n: inputs for n, (inputs, _) in floor_graph.NODES.items()} == {         # the paper's step: no hold
-        n: list(zip(dataflow.reads(n), dataflow.offsets(n))) for n in dataflow.STEP}
+        n: dataflow.inputs(n) for n in dataflow.STEP}
     assert dataflow.publisher("motor_commands", "m") == "hk_h2" and dataflow.publisher("b", "m") is None
     assert dataflow.periodic() == {"h1_state"}
+
+
+@pytest.mark.parametrize("stepping", ["lockstep", "realtime"])
+def test_h1_with_a_hold_learns_where_the_flag_says_and_until_its_first_flag(context, stepping):
+    from hk_h1.node import H1Node
+    node = H1Node(context=context, namespace="/hk", parameter_overrides=[
+        Parameter("motors", value=["fl", "fr", "rl", "rr"]), Parameter("learn_flag", value=True),
+        Parameter("stepping", value=stepping)])
+    try:
+        calls, sent = [], []
+        node.controller.step = lambda x: calls.append("learned") or np.zeros(4)
+        node.controller.step_no_learning = lambda x: calls.append("held") or np.zeros(4)
+        node.pub_motors.send = lambda step, y: sent.append(step)
+        if stepping == "realtime":          # the sensors of step 0 before any flag
+            node.join.push(0, 0, [0.1] * 4)
+        else:
+            node.join.push(1, 0, [1.0])
+            node.join.push(0, 0, [0.1] * 4)
+        node.join.push(1, 1, [0.0])
+        node.join.push(0, 1, [0.1] * 4)
+        assert calls == ["learned", "held"] and sent == [0, 1]
+    finally:
+        node.destroy_node()

@@ -49,13 +49,17 @@ def _in_run(entries, hold: bool) -> list:
     return [(topic, n) for topic, n in entries if hold or topic not in HOLD_TOPICS]
 
 
+def inputs(node: str, hold: bool = False) -> list[tuple[str, int]]:
+    """``node``'s reads as (topic, step offset), in its join's order (``hold``: in a run with a learning hold)."""
+    return _in_run(STEP[node].reads, hold)
+
+
 def offsets(node: str, hold: bool = False) -> list[int]:
-    """The step offsets of ``node``'s reads, in its join's order (``hold``: in a run with a learning hold)."""
-    return [offset for _, offset in _in_run(STEP[node].reads, hold)]
+    return [offset for _, offset in inputs(node, hold)]
 
 
 def reads(node: str, hold: bool = False) -> list[str]:
-    return [topic for topic, _ in _in_run(STEP[node].reads, hold)]
+    return [topic for topic, _ in inputs(node, hold)]
 
 
 def publishes(node: str, hold: bool = False) -> list[tuple[str, int]]:

@@ -33,9 +33,11 @@ class H1Node(HkNode):
         self.topics["h1_state"] = h1_state_layout(cls.internal_names(self.params.motors))
         self.pub_motors = self.publisher("motors_c")
         self.pub_state = self.publisher("h1_state")
-        topics = reads("hk_h1", self.params.learn_flag)         # sensors_c (and learn), hk_common.dataflow
-        self.join = make_join(self.params.stepping, len(topics), self.act,
-                              offsets=offsets("hk_h1", self.params.learn_flag))
+        hold = self.params.learn_flag
+        topics = reads("hk_h1", hold)         # sensors_c (and learn), hk_common.dataflow
+        # (In real time a step's sensors may come before any flag: until one comes, H1 learns.)
+        self.join = make_join(self.params.stepping, len(topics), self.act, offsets=offsets("hk_h1", hold),
+                              initial=[None] + [[1.0]] * (len(topics) - 1))
         for i, topic in enumerate(topics):
             self.subscribe(topic, lambda step, v, i=i: self.reject_if(self.join.push(i, step, v)))
 
