@@ -85,6 +85,12 @@ def test_the_hold_is_the_frameworks_key_that_a_sweep_sets_and_a_run_tells_h1_of(
     bad.write_text("/**/hk_h1: {ros__parameters: {learn_flag: true}}\n")  # H1 would wait for a flag none sends
     with pytest.raises(ConfigError, match="learn_flag.*leave it out"):
         load_experiment(bad)
+    bad.write_text("/**/hk_h1: {ros__parameters: {learning_hold: 3}}\n")    # where H1's node had it
+    with pytest.raises(ConfigError, match="node hk_h1: 'learning_hold' is not its key but hk_pre and hk_post's"):
+        load_experiment(bad)
+    bad.write_text("/**/hk_pre: {ros__parameters: {learning_hold: 3}}\n")   # one of the framework's two nodes
+    with pytest.raises(ConfigError, match="hk_pre and hk_post .* differ in learning_hold"):
+        load_experiment(bad)
 
 
 @pytest.mark.slow

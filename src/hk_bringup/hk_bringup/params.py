@@ -239,6 +239,14 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
     if path is not None:
         doc = load_yaml_file(path) or {}
     task_values, sections = parse_params(doc, where)
+    for name, values in sections.items():       # a key of another node's, set under this one: say whose it is
+        if name in swapped:
+            continue
+        for key in set(values) - _known_keys(name, values):
+            owners = [n for n in SECTIONS if n != name and key in _known_keys(n, sections[n])]
+            if owners:
+                raise ConfigError(f"{where}: node {name}: '{key}' is not its key but {' and '.join(owners)}'s: "
+                                  f"set it there (or under /**)")
     task = build(TaskConfig, task_values, f"{where}: /** (the task)", strict=True)
     configs, params, given, node_params = {}, {}, {}, {}
     for name in SECTIONS:
@@ -270,7 +278,9 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
             params[name] = build(role, {**given[name], "motors": configs["hk_sim"].motors}, f"{where}: node {name}",
                                  strict=True)
     if configs["hk_pre"] != configs["hk_post"]:
-        raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration")
+        differ = [k for k, v in as_dict(configs["hk_pre"]).items() if as_dict(configs["hk_post"])[k] != v]
+        raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration: "
+                          f"they differ in {', '.join(differ)} (set it once, under /**)")
     seeds = {params[n].seed for n in SECTIONS}
     if len(seeds) != 1:
         raise ConfigError(f"{where}: 'seed' differs between nodes ({sorted(seeds)}); set it once under /**")
