@@ -138,22 +138,25 @@ def test_the_robot_gets_zero_commands_when_a_node_dies_or_the_run_is_interrupted
                        "--steps", "100000")
     info = wait_graph_info(tmp_path, proc)
     probe = Probe(info["domain_id"])
-    got = []
+    got = []          # (when the bridge sent it, on the system clock; its rates): the probe's own latency aside
     probe.node.create_subscription(Float64MultiArray, "/wheel_velocity_controller/commands",
-                                   lambda m: got.append((time.monotonic(), list(m.data))), RELIABLE)
+                                   lambda m, info: got.append((info["source_timestamp"] * 1e-9, list(m.data))),
+                                   RELIABLE)
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and sum(any(c) for _, c in got) < 30:    # the chain is driving
             probe.spin(0.1)
         assert sum(any(c) for _, c in got) >= 30, "the robot got no commands"
-        stopped = time.monotonic()
+        stopped = time.time()
         if stop == "interrupt":
             os.killpg(proc.pid, signal.SIGINT)
         else:
             os.kill(info["pids"][stop], signal.SIGKILL)
-        while time.monotonic() < stopped + 3 and not [c for t, c in got if t > stopped and not any(c)]:
+        while time.time() < stopped + 3 and not [c for t, c in got if t > stopped and not any(c)]:
             probe.spin(0.02)
-        zero = next(t for t, c in got if t > stopped and not any(c))
+        zeros = [t for t, c in got if t > stopped and not any(c)]
+        assert zeros, "no zero command within 3 s"
+        zero = zeros[0]
         # Within the watchdog period (0.3 s) and one control period (0.1 s of the robot's clock at 4x: 0.025 s),
         # with a margin for this shared machine's scheduling.
         assert zero - stopped < 0.3 + 0.025 + 0.2, zero - stopped
