@@ -5,7 +5,9 @@ The same topics, QoS, payload sizes, subscribers and an MCAP recorder of every t
 nothing in the nodes but pairing inputs by step and publishing CDR bytes; the simulator's node does the batch
 runner's whole work of a step (physics, H1, pre/post-processing, H2). So a run of this graph is what messaging
 through rclpy costs on top of the batch runner, and bench.py sets the project's graph beside it. Composed, the
-nodes hand their messages over in-process as the project's container does (hk_common.intra).
+nodes hand their messages over in-process as the project's container does (hk_common.intra). It pays what a run
+must do for its guarantees as the project's graph does: its readers sit in a DDS partition of the run's own, and
+its recorder records /parameter_events.
 
     .venv/bin/python scripts/floor_graph.py --steps N --out DIR [--composed] [--no-recorder]
 
@@ -24,6 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from hk_bringup.recorder import PARAMETER_EVENT, PARAMETER_EVENTS
 from hk_common.dataflow import STEP, inputs, publishes
 from hk_h1.controllers import H1NodeParams
 
@@ -44,7 +47,9 @@ def subscribers(topic: str, recorder: bool) -> int:
 
 def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
     """One trivial node (or the recorder) of the floor graph."""
+    from rcl_interfaces.msg import ParameterEvent
     from rclpy.node import Node
+    from rclpy.qos import qos_profile_parameter_events
     from rosgraph_msgs.msg import Clock
     from std_msgs.msg import Float64MultiArray
 
@@ -62,10 +67,13 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
             from hk_bringup.bag import BagWriter
             types = {f"/hk/{t}": "std_msgs/msg/Float64MultiArray" for t in layouts}
             types["/clock"] = "rosgraph_msgs/msg/Clock"
-            self.bag = BagWriter(run_dir / "bag", types)
+            self.bag = BagWriter(run_dir / "bag", {**types, PARAMETER_EVENTS: PARAMETER_EVENT})
             for full in types:
                 kind = Clock if full == "/clock" else Float64MultiArray
                 raw_subscription(self, kind, full, lambda raw, full=full: self.bag.write(full, raw), LOCKSTEP_QOS)
+            self.create_subscription(ParameterEvent, PARAMETER_EVENTS,
+                                     lambda raw: self.bag.write(PARAMETER_EVENTS, raw),
+                                     qos_profile_parameter_events, raw=True)
 
         def ready(self) -> bool:
             return True                                # its subscriptions match as the writers appear
@@ -180,9 +188,12 @@ def run_floor(steps: int, composed: bool, out: Path, recorder: bool = True) -> d
     as the project's graphs hold theirs), discovery on localhost as theirs."""
     from hk_bringup.processes import DomainLock
     from hk_common.discovery import configure_discovery
+    from hk_common.topics import topic_table
+    from hk_sim.bodies.nimm4 import Nimm4
     lock = DomainLock(None, out)
     os.environ["ROS_DOMAIN_ID"] = str(lock.domain_id)
-    configure_discovery()
+    configure_discovery(partition=f"hkfloor-{os.getpid()}", profile_dir=out, topics=[
+        *(f"/hk/{t}" for t in topic_table(Nimm4.MOTORS)), "/clock", PARAMETER_EVENTS])
     names = [*NODES, *([RECORDER] if recorder else [])]
     groups = [names] if composed else [[n] for n in names]
     procs = [subprocess.Popen([sys.executable, __file__, "--node", ",".join(g), "--steps", str(steps), "--out",

@@ -30,6 +30,7 @@ from hk_bringup.results import first_difference
 from hk_bringup.rundir import LOCK, claim_run_dir, refuse_interrupted
 from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
+from hk_bringup.without import FEATURES, parse_without
 from hk_common.config import ConfigError, build
 from hk_common.inputs import load_yaml_file
 from hk_common.paradigms import PARADIGMS
@@ -93,6 +94,8 @@ def parse_args(argv=None):
                     "whole, summary.json (complete: false) and its manifest")
     ap.add_argument("--no-figure", action="store_true", help="leave trace.png out (its drawing costs about a "
                     "second at the end of a run)")
+    ap.add_argument("--without", metavar="NAME[,NAME]", help="for measuring what a guarantee costs: run without "
+                    f"it ({', '.join(FEATURES)}); summary.json lists them (without)")
     ap.add_argument("--quiet", action="store_true", help="no progress lines: only where the results are (and a "
                     "rerun's verdict)")
     return ap.parse_args(argv)
@@ -217,7 +220,8 @@ def main(argv=None) -> int:
                          stepping="realtime" if args.realtime else "lockstep", realtime_factor=args.factor or 1.0,
                          domain_id=args.domain_id, discovery_timeout=args.discovery_timeout, progress=say,
                          steps=args.steps, gui=args.gui, stall_timeout=args.stall_timeout, wait_for=wait_for,
-                         viewer=viewer, figure=not args.no_figure)
+                         viewer=viewer, figure=not args.no_figure,
+                         without=parse_without(args.without) if args.without is not None else ())
         claim = claim_run_dir(run_dir, args.overwrite)
     except ConfigError as err:
         print(f"error: {err}", file=sys.stderr)

@@ -5,8 +5,9 @@ with intra-process delivery between them (hk_common.intra) and the run's recorde
 
 SPEC.json is ``{"nodes": [{"module": "hk_sim.node", "cli_args": ["--ros-args", ...]}, ...], "recorder":
 {"namespace": "/hk", "bag": "runs/x/bag", "config": "runs/x/config.yaml"}, "viewer": {"cli_args": [...]}}``: the
-recorder is optional (its config is the run's parameters file), and so is the live viewer, which the recorder feeds
-(hk_view.node). Each module (or .py file) offers ``NODE``, a Node class or factory that is made with its own
+recorder is optional (its config is the run's parameters file; ``"parameter_events": false`` leaves those out:
+hk_bringup.without), and so is the live viewer, which the recorder feeds (hk_view.node). Each module (or .py
+file) offers ``NODE``, a Node class or factory that is made with its own
 ``cli_args`` (names, namespace, parameters file, remaps), as a component container would.
 """
 from __future__ import annotations
@@ -38,13 +39,13 @@ class RecorderNode(Node):
     its subscription has matched) and ``task`` (the newest task message): all the supervisor needs to start the
     run and follow it without subscribing to any topic itself (which would send every message over DDS)."""
 
-    def __init__(self, namespace: str, bag: str, config: str, tap=None):
+    def __init__(self, namespace: str, bag: str, config: str, tap=None, parameter_events: bool = True):
         super().__init__(RECORDER, namespace=namespace)
         self.task: list[float] = []
         cfg = load_run_config(config)
         self.topics = cfg.topics
         self.recorder = Recorder(self, Path(bag), self.topics, self.on_message, cfg.sim.control_dt,
-                                 SceneBuilder(cfg.sim, cfg.task), tap)
+                                 SceneBuilder(cfg.sim, cfg.task), tap, parameter_events)
         self.diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_timer(REPORT_PERIOD_S, self.report, clock=Clock(clock_type=ClockType.STEADY_TIME))
 

@@ -11,8 +11,18 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from hk_common.cdr import CdrError, decode, decode_stamp
 from hk_common.dataflow import periodic
-from hk_common.topics import POSE, ROBOT_DESCRIPTION, STAMP_OFFSET, STAMPED_EVERY_STEP, STANDARD_TOPICS, TASK
+from hk_common.topics import (
+    POSE,
+    ROBOT_DESCRIPTION,
+    STAMP_OFFSET,
+    STAMPED_EVERY_STEP,
+    STANDARD_TOPICS,
+    TASK,
+    BadMessage,
+    check,
+)
 from hk_view.scene import SCHEMAS as SCENE_SCHEMAS
 from hk_view.scene import SceneBuilder, schema_of
 
@@ -35,7 +45,8 @@ class Recorder:
 
     def __init__(self, node, bag_dir: Path, topics: dict[str, tuple[str, ...]],
                  on_message: Callable[[str, list[float]], None], control_dt: float,
-                 scene: SceneBuilder | None = None, tap: Callable[[str, bytes], None] | None = None):
+                 scene: SceneBuilder | None = None, tap: Callable[[str, bytes], None] | None = None,
+                 parameter_events: bool = True):
         from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64MultiArray
 
@@ -51,7 +62,8 @@ class Recorder:
         types = {f"{namespace}/{t}": "std_msgs/msg/Float64MultiArray" for t in topics}
         types.update({f"{namespace}/{t}": msg_type for t, msg_type in STANDARD_TOPICS.items()})
         types[CLOCK] = "rosgraph_msgs/msg/Clock"
-        types[PARAMETER_EVENTS] = PARAMETER_EVENT
+        if parameter_events:
+            types[PARAMETER_EVENTS] = PARAMETER_EVENT
         self.scene, self.tap = scene, tap
         self.scene_path = Path(bag_dir).parent / SCENE_FILE
         self.poses: dict[int, tuple[int, float, float, float]] = {}     # step -> (log time, x, y, yaw)
@@ -83,13 +95,14 @@ class Recorder:
         self.subscribe_views(namespace, control_dt)
         self.topic_index[CLOCK] = len(self.subs)
         self.subs.append(raw_subscription(node, Clock, CLOCK, self.on_clock, LOCKSTEP_QOS))
-        from rcl_interfaces.msg import ParameterEvent
-        from rclpy.qos import qos_profile_parameter_events
         self.namespace = namespace
         self.parameter_changes: list[dict] = []
-        self.topic_index[PARAMETER_EVENTS] = len(self.subs)
-        self.subs.append(node.create_subscription(ParameterEvent, PARAMETER_EVENTS, self.on_parameter_event,
-                                                  qos_profile_parameter_events, raw=True))
+        if parameter_events:
+            from rcl_interfaces.msg import ParameterEvent
+            from rclpy.qos import qos_profile_parameter_events
+            self.topic_index[PARAMETER_EVENTS] = len(self.subs)
+            self.subs.append(node.create_subscription(ParameterEvent, PARAMETER_EVENTS, self.on_parameter_event,
+                                                      qos_profile_parameter_events, raw=True))
 
     def record(self, topic: str, raw: bytes, log_ns: int | None = None) -> None:
         """Into the bag; a write that fails (a full disk) is kept in ``error`` for the run's loop to end the run
@@ -168,8 +181,6 @@ class Recorder:
 
 def decoded(topic: str, layout, raw: bytes) -> list[float] | None:
     """[step, *values] of a well-formed message of ``topic``, None for a malformed one."""
-    from hk_common.cdr import CdrError, decode
-    from hk_common.topics import BadMessage, check
     try:
         step, values = check(topic, layout, decode(raw))
     except (BadMessage, CdrError):
@@ -195,7 +206,6 @@ def parameter_changes(raw: bytes, namespace: str) -> list[dict]:
 def view_step(topic: str, raw: bytes, dt_ns: float) -> int | None:
     """The control step of a message of a stamped standard view (CDR bytes), from its header's stamp over the
     control step (``dt_ns``); None if it holds no stamp."""
-    from hk_common.cdr import CdrError, decode_stamp
     try:
         return round(decode_stamp(raw, STAMP_OFFSET[topic]) / dt_ns)
     except CdrError:

@@ -111,8 +111,9 @@ class Supervisor:
                  discovery_timeout: float = 30.0, progress: Callable[[str], None] | None = None,
                  steps: int | None = None, gui: bool = False, stall_timeout: float = 30.0,
                  wait_for: tuple[tuple[str, int], ...] = (), viewer: tuple[str, int] | None = None,
-                 figure: bool = True):
+                 figure: bool = True, without: tuple[str, ...] = ()):
         self.cfg, self.run_dir = cfg, Path(run_dir)
+        self.without = without          # guarantees left out, for measuring their cost (hk_bringup.without)
         self.figure = figure            # trace.png at the end (about a second of matplotlib)
         self.viewer = viewer            # (host, port) of the live view in Foxglove (hk_view), or None
         if viewer is not None:
@@ -187,12 +188,14 @@ class Supervisor:
         self.run_dir.mkdir(parents=True, exist_ok=True)
         (self.run_dir / "logs").mkdir(exist_ok=True)
         # The run's own DDS partition: only the graph's traffic reaches its nodes, recorder and supervisor.
-        self.run_id = run_partition()
-        isolated = configure_discovery(partition=self.run_id, profile_dir=self.run_dir, topics=[
+        self.run_id = "" if "partition" in self.without else run_partition()
+        isolated = configure_discovery(partition=self.run_id or None, profile_dir=self.run_dir, topics=[
             *(f"{self.namespace}/{t}" for t in self.topics), *(() if self.robot else (CLOCK,)), PARAMETER_EVENTS,
             "/diagnostics"])
         self.isolated = isolated is not None
-        if not self.isolated:
+        if "partition" in self.without:
+            self.progress("warning: --without partition: publishers outside the graph reach the run")
+        elif not self.isolated:
             self.progress("warning: your own Fast DDS profile file is in force, so the run is not kept apart from "
                           "publishers outside the graph")
         params = self.write_params()
@@ -221,7 +224,8 @@ class Supervisor:
                     executor.add_node(viewer)
                 self.recorder = Recorder(node, self.run_dir / "bag", self.topics, self.trajectory.take,
                                          self.cfg.sim.control_dt, SceneBuilder(self.cfg.sim, self.cfg.task),
-                                         tap=viewer.feed if viewer is not None else None)
+                                         tap=viewer.feed if viewer is not None else None,
+                                         parameter_events="parameter_events" not in self.without)
             self.wait_and_start(node, executor)
             self.started = time.perf_counter()
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
@@ -264,6 +268,8 @@ class Supervisor:
         doc["/**"]["ros__parameters"]["stepping"] = self.stepping
         doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor,
                                                     gui=self.gui)
+        if "views" in self.without:
+            doc["/**/hk_sim"]["ros__parameters"]["standard_views"] = False
         doc["/**/hk_h2"]["ros__parameters"]["q_table_out"] = str((self.run_dir / "q_tables.json").resolve())
         if self.paradigm.framework:
             doc["/**/hk_h1"]["ros__parameters"]["h1_state_out"] = str((self.run_dir / "h1_state.json").resolve())
@@ -290,7 +296,8 @@ class Supervisor:
     def start_processes(self, params: Path) -> None:
         if self.composed:
             spec_file = self.run_dir / "composed.json"
-            recorder = {"namespace": self.namespace, "bag": str(self.run_dir / "bag"), "config": str(params.resolve())}
+            recorder = {"namespace": self.namespace, "bag": str(self.run_dir / "bag"), "config": str(params.resolve()),
+                        "parameter_events": "parameter_events" not in self.without}
             nodes = [{"module": n.module, "cli_args": node_args(n, self.namespace, params)} for n in self.nodes]
             spec = {"nodes": nodes, "recorder": recorder}
             if self.viewer is not None:
@@ -326,7 +333,8 @@ class Supervisor:
         matched = parse_report(self.reports.get(RECORDER, {}))[1]
         own = {n.name for n in self.nodes}
         # (/parameter_events too: a change made before the recorder has matched a node's events is not recorded)
-        for t in [*self.topics, *STANDARD_TOPICS, CLOCK, PARAMETER_EVENTS]:
+        events = () if "parameter_events" in self.without else (PARAMETER_EVENTS,)
+        for t in [*self.topics, *STANDARD_TOPICS, CLOCK, *events]:
             full = t if t.startswith("/") else f"{ns}/{t}"
             # Only the graph's own publishers: a foreign one (ForeignWatch) never matches the recorder, whose
             # reader sits in the run's partition, and must not hold the start.
@@ -542,7 +550,7 @@ class Supervisor:
                             isolated=self.isolated, foreign_publishers=self.foreign.publishers,
                             foreign_messages=self.foreign.messages,
                             swapped=[n["name"] for n in self.provenance if not n["stock"]],
-                            late_commands=self.late_commands(), **extra)
+                            late_commands=self.late_commands(), without=list(self.without), **extra)
         write_run_dir(self.run_dir, self.cfg, trace, summary, tables=None, write_config=False, figure=self.figure,
                       swapped={n["name"]: Path(n.get("module") or n.get("executable")).name
                                for n in self.provenance if not n["stock"]})

@@ -76,12 +76,15 @@ def check(topic: str, layout: Sequence[str], data) -> tuple[int, list[float]]:
     n = len(layout)
     if len(data) != n:
         raise BadMessage(f"{topic}: expected {n} entries ({label(layout)}), got {len(data)}")
+    step, values = data[0], list(data[1:])
+    # Every message of every node passes here: one sum decides for the well-formed ones (a NaN or an infinity
+    # carries through it; under 1e12 it bounds each entry), the entry-by-entry checks only name what is wrong.
+    if 0 <= step <= 2 ** 53 and step == int(step) and sum(map(abs, values)) <= 1e12:
+        return int(step), values
     if not all(math.isfinite(v) for v in data):
         raise BadMessage(f"{topic}: non-finite entries {list(data)}")
-    step = data[0]
     if step < 0 or step != int(step) or step > 2 ** 53:
         raise BadMessage(f"{topic}: step {step} is not a non-negative integer")
-    values = list(data[1:])
     if any(abs(v) > 1e12 for v in values):
         raise BadMessage(f"{topic}: implausibly large entries {values}")
     return int(step), values
