@@ -12,7 +12,8 @@ its recorder records /parameter_events.
     .venv/bin/python scripts/floor_graph.py --steps N --out DIR [--composed] [--no-recorder]
 
 DIR/floor.json: steps per second, and the time a step of the batch runner's work took inside the graph (to set
-beside the same work in a process of its own). --no-recorder leaves the recorder out: what it costs.
+beside the same work in a process of its own); printed with it, the CPU time of the graph's processes during the
+steps (``cpu_s``). --no-recorder leaves the recorder out: what it costs.
 """
 from __future__ import annotations
 
@@ -112,6 +113,7 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
 
         def start(self) -> None:
             self.started = time.perf_counter()
+            (run_dir / "started").touch()             # (the CPU time of the steps is counted from here)
             self.send(0)
 
         def take(self, i: int, raw: bytes) -> None:
@@ -186,7 +188,7 @@ def spin(names: list[str], run_dir: Path, steps: int, recorder: bool) -> None:
 def run_floor(steps: int, composed: bool, out: Path, recorder: bool = True) -> dict:
     """floor.json of a run of the floor graph, composed or one process per node, in a ROS domain of its own (held
     as the project's graphs hold theirs), discovery on localhost as theirs."""
-    from hk_bringup.processes import DomainLock
+    from hk_bringup.processes import DomainLock, cpu_s, summed
     from hk_common.discovery import configure_discovery
     from hk_common.topics import topic_table
     from hk_sim.bodies.nimm4 import Nimm4
@@ -200,12 +202,16 @@ def run_floor(steps: int, composed: bool, out: Path, recorder: bool = True) -> d
                                str(out), *([] if recorder else ["--no-recorder"])]) for g in groups]
     try:
         deadline = time.monotonic() + 60 + steps / 50
+        cpu_at_start = None
         while not (out / "floor.json").exists():
             if time.monotonic() > deadline or any(p.poll() not in (None, 0) for p in procs):
                 raise RuntimeError("the floor graph did not finish")
-            time.sleep(0.05)
+            if cpu_at_start is None and (out / "started").exists():
+                cpu_at_start = summed(procs, cpu_s)
+            time.sleep(0.01)
+        cpu = summed(procs, cpu_s) - (cpu_at_start or 0.0)
         time.sleep(0.3)                               # the recorder takes the last step's messages
-        return json.loads((out / "floor.json").read_text())
+        return {**json.loads((out / "floor.json").read_text()), "cpu_s": cpu}
     finally:
         for p in procs:
             if p.poll() is None:

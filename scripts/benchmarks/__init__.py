@@ -4,6 +4,7 @@ from . import (  # noqa: F401  (importing a module registers its benchmarks)
     cli,
     contact,
     env,
+    features,
     graph,
     hexapod,
     robot,
@@ -11,7 +12,6 @@ from . import (  # noqa: F401  (importing a module registers its benchmarks)
     sweep,
     video,
     viewer,
-    views,
 )
 from .common import BENCHES, RESULTS
 

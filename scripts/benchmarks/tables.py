@@ -30,10 +30,14 @@ HEADLINES = {
     "video": ("rendering a run to a video beside the encoder alone", [
         ("render_s", "render, s"), ("floor_encode_only_s", "encoder alone"),
         ("render_vs_floor", "render / encoder")]),
-    "views": ("the standard views (joint_states, odom, markers) against the graph without them", [
-        ("processes_with_views_vs_without", "one process per node"),
-        ("composed_with_views_vs_without", "composed"), ("views_publish_us_per_step", "publishing, us a step"),
-        ("views_recording_us_per_step", "recording, us a step")]),
+    "features": ("what each of a run's guarantees costs the lock-step step, beside the floor", [
+        ("composed_vs_floor", "composed / its floor"), ("composed_share_views", "share of its step: the views"),
+        ("composed_share_partition", "the partition"), ("composed_share_parameter_events", "/parameter_events"),
+        ("composed_unnamed", "unnamed"), ("processes_vs_floor", "processes / their floor"),
+        ("processes_share_views", "share of their step: the views"), ("processes_share_partition", "the partition"),
+        ("processes_share_parameter_events", "/parameter_events"), ("processes_unnamed", "unnamed"),
+        ("processes_cpu_gap_to_floor", "share of their CPU a step the floor does not spend"),
+        ("processes_cpu_share_views", "the views' share of that CPU")]),
     "viewer": ("the live Foxglove view against the graph without it", [
         ("processes_with_client_vs_without", "one process per node, a client on every channel"),
         ("composed_with_client_vs_without", "composed")]),

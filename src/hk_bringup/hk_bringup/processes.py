@@ -181,14 +181,29 @@ class NodeProcesses:
 
     def rss_mb(self) -> float:
         """Resident memory of the node processes in MB."""
-        import psutil
-        total = 0.0
-        for proc in self.procs.values():
-            try:
-                total += psutil.Process(proc.pid).memory_info().rss
-            except psutil.Error:
-                pass
-        return total / 2 ** 20
+        return summed(self.procs.values(), lambda p: p.memory_info().rss) / 2 ** 20
+
+    def cpu_s(self) -> float:
+        """The CPU time (user and system) the node processes have used so far, in s."""
+        return summed(self.procs.values(), cpu_s)
+
+
+def cpu_s(process) -> float:
+    """A psutil.Process's CPU time so far (user and system), in s."""
+    times = process.cpu_times()
+    return times.user + times.system
+
+
+def summed(procs, of) -> float:
+    """The sum of ``of(psutil.Process)`` over the processes ``procs`` (Popen) that are still there."""
+    import psutil
+    total = 0.0
+    for proc in procs:
+        try:
+            total += of(psutil.Process(proc.pid))
+        except psutil.Error:
+            pass
+    return total
 
 
 def exit_cause(code: int, log_tail: str) -> str:

@@ -11,7 +11,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from hk_common.cdr import CdrError, decode, decode_stamp
+from hk_common.cdr import CdrError, decode_stamp
 from hk_common.dataflow import periodic
 from hk_common.topics import (
     POSE,
@@ -21,7 +21,7 @@ from hk_common.topics import (
     STANDARD_TOPICS,
     TASK,
     BadMessage,
-    check,
+    reader,
 )
 from hk_view.scene import SCHEMAS as SCENE_SCHEMAS
 from hk_view.scene import SceneBuilder, schema_of
@@ -75,12 +75,12 @@ class Recorder:
         for name, layout in topics.items():
             full = f"{namespace}/{name}"
 
-            def callback(raw, topic=name, full=full, layout=layout):
+            def callback(raw, topic=name, full=full, read=reader(name, layout)):
                 log_ns = time.time_ns()
                 self.record(full, raw, log_ns)          # the bag keeps everything that was on the wire
                 if self.tap is not None:
                     self.tap(full, raw)
-                message = decoded(topic, layout, raw)
+                message = decoded(read, raw)
                 if message is None:
                     self.malformed += 1
                     return
@@ -179,10 +179,11 @@ class Recorder:
                     out.write(f"{namespace}/{name}", data, log_ns)
 
 
-def decoded(topic: str, layout, raw: bytes) -> list[float] | None:
-    """[step, *values] of a well-formed message of ``topic``, None for a malformed one."""
+def decoded(read: Callable[[bytes], tuple[int, list[float]]], raw: bytes) -> list[float] | None:
+    """[step, *values] of a well-formed message that ``read`` (hk_common.topics.reader of its topic) reads, None
+    for a malformed one."""
     try:
-        step, values = check(topic, layout, decode(raw))
+        step, values = read(raw)
     except (BadMessage, CdrError):
         return None
     return [step, *values]

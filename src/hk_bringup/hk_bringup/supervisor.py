@@ -33,7 +33,7 @@ from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
-from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS
+from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS, reader
 from hk_sim.config import SimNodeParams
 from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
@@ -73,6 +73,10 @@ from .results import summarize, write_run_dir, write_urdf
 from .trajectory import Trajectory
 
 RECENT_S = 6.0          # the progress line's current rate: simulated over wall-clock time in about these seconds
+# How often the run's loop looks at the run's progress: with one process per node the recorder here takes some 13
+# messages a step, one an executor round, and a look after each cost the step's CPU more than the recording did.
+# (rclpy's events executor spins on the CPU for a timeout under a few ms: the loop waits no shorter.)
+LOOK_S = 0.005
 
 
 class RecentRate:
@@ -154,6 +158,7 @@ class Supervisor:
         self.schedule = Schedule(cfg.task, cfg.sim.control_dt)
         self.started = self.ended = None
         self.rss_mb = {}
+        self.cpu_s = {}                        # CPU time from the start to the end of the steps: nodes, supervisor
         self.published: set[str] = set()       # the topics that had publishers when the run started
         self.publishers_of: dict[str, list[str]] = {}   # topic -> the nodes that published it then
         self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
@@ -169,9 +174,9 @@ class Supervisor:
     def _note_signal(self, signum, frame) -> None:
         self.stop_signal = signum
 
-    def spin(self, executor) -> None:
+    def spin(self, executor, timeout: float = 0.05) -> None:
         """One round of the executor; a SIGINT or SIGTERM noted meanwhile ends the run here."""
-        executor.spin_once(timeout_sec=0.05)
+        executor.spin_once(timeout_sec=timeout)
         if self.stop_signal is not None:
             raise KeyboardInterrupt
         if self.recorder is not None and self.recorder.error is not None:
@@ -228,6 +233,7 @@ class Supervisor:
                                          parameter_events="parameter_events" not in self.without)
             self.wait_and_start(node, executor)
             self.started = time.perf_counter()
+            self.cpu_s = {"nodes": -self.processes.cpu_s(), "supervisor": -time.process_time()}
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
                           f"{', '.join(self.processes.procs)} ({'composed' if self.composed else 'one process each'})")
             if self.viewer is not None:
@@ -405,8 +411,13 @@ class Supervisor:
             next_check = 0.0
         last_pose_at = None
         progress, progress_at = -1, time.monotonic()
+        next_look, skipped = 0.0, False
         while True:
-            self.spin(executor)
+            self.spin(executor, LOOK_S if skipped else 0.05)
+            skipped = time.monotonic() < next_look
+            if skipped:
+                continue
+            next_look = time.monotonic() + LOOK_S
             steps = self.last_steps()
             # (a clock counts its messages, which a robot's own clock sends at its own rate, not one a step)
             traj.newest = max(traj.newest, max((v for t, v in steps.items() if t != CLOCK), default=-1))
@@ -434,6 +445,8 @@ class Supervisor:
                 self.foreign.note(self.rcl_node)
                 self.report(t0)
         self.ended = time.perf_counter()
+        self.cpu_s["nodes"] += self.processes.cpu_s()
+        self.cpu_s["supervisor"] += time.process_time()
         import psutil
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
@@ -500,7 +513,7 @@ class Supervisor:
                 if step is not None:
                     last_steps[topic] = max(step, last_steps.get(topic, -1))
                 continue
-            message = decoded(topic, self.topics[topic], raw) if topic in self.topics else None
+            message = decoded(reader(topic, self.topics[topic]), raw) if topic in self.topics else None
             if message is None:
                 continue
             last_steps[topic] = max(message[0], last_steps.get(topic, -1))
@@ -543,7 +556,7 @@ class Supervisor:
         changes = self.recorder.parameter_changes if self.recorder is not None else self.parameter_changes
         summary = summarize(self.cfg, trace, wall, complete, "composed" if self.composed else "processes",
                             stepping_s=stepping_s, steps_per_s=len(trace) / stepping_s if stepping_s > 0 else 0.0,
-                            rss_mb=self.rss_mb, stepping=self.stepping,
+                            rss_mb=self.rss_mb, cpu_s=self.cpu_s if self.ended else {}, stepping=self.stepping,
                             # config.yaml is the run's start; what changed while it ran is here (and in the bag)
                             changed_while_running=bool(changes),
                             parameter_changes=changes, node_sources=self.provenance,

@@ -26,11 +26,26 @@ def _prefix(label: str, size: int) -> tuple[bytes, int]:
     return _HEADER + body, -len(body) % 8
 
 
+@lru_cache(maxsize=None)
+def _layout(label: str, size: int) -> tuple[bytes, bytes, struct.Struct]:
+    """What a message of a layout begins with, that with the padding before its doubles, and their format."""
+    prefix, pad = _prefix(label, size)
+    return prefix, prefix + b"\x00" * pad, struct.Struct(f"<{size}d")
+
+
 def encode(label: str, data) -> bytes:
-    """A Float64MultiArray with one dimension labelled ``label`` holding ``data``."""
-    n = len(data)
-    prefix, pad = _prefix(label, n)
-    return prefix + b"\x00" * pad + struct.pack(f"<{n}d", *data)
+    """A Float64MultiArray with one dimension labelled ``label`` holding ``data`` (numbers)."""
+    _, head, doubles = _layout(label, len(data))
+    return head + doubles.pack(*data)
+
+
+def decode_as(raw: bytes, label: str, size: int) -> tuple[float, ...]:
+    """decode(raw), at once for the bytes that ``encode(label, size doubles)`` writes (every message of a topic
+    begins with the same bytes: only the doubles are read); any other message as ``decode`` reads it."""
+    prefix, head, doubles = _layout(label, size)
+    if len(raw) == len(head) + doubles.size and raw.startswith(prefix):
+        return doubles.unpack_from(raw, len(head))
+    return decode(raw)
 
 
 def encode_clock(seconds: float) -> bytes:

@@ -65,9 +65,10 @@ class LocalBus:
         copies, self.copies = self.copies, 0
         return copies
 
-    def publish(self, publisher, raw: bytes) -> None:
-        """Queue ``raw`` for the local readers of the publisher's topic; over DDS too if others are matched."""
-        readers = self.readers.get(publisher.topic_name, ())
+    def publish(self, publisher, raw: bytes, topic: str | None = None) -> None:
+        """Queue ``raw`` for the local readers of the publisher's topic (``topic``: its name, if known: rclpy asks
+        rcl for it each time); over DDS too if others are matched."""
+        readers = self.readers.get(topic or publisher.topic_name, ())
         for reader in readers:
             self.queue.append((reader.deliver, raw))
         if publisher.get_subscription_count() > len(readers):
@@ -105,8 +106,8 @@ def raw_publish(publisher) -> Callable[[bytes], None]:
     """The function that publishes CDR bytes on ``publisher``: through the bus in a container, else over DDS."""
     if _bus is None:
         return publisher.publish
-    bus = _bus
-    return lambda raw: bus.publish(publisher, raw)
+    bus, topic = _bus, publisher.topic_name
+    return lambda raw: bus.publish(publisher, raw, topic)
 
 
 def raw_subscription(node, msg_type, topic: str, callback: Callable[[bytes], None], qos):

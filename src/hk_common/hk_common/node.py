@@ -19,7 +19,7 @@ from . import cdr, intra
 from .config import ConfigError, FieldSpec, build, resolved, specs, updated
 from .node_params import NodeParams
 from .task import TaskConfig
-from .topics import BadMessage, check, label, topic_table
+from .topics import BadMessage, label, reader, topic_table
 
 # Lock-step needs every message: reliable and keep-all, so a slow reader (a recorder, a probe) makes the writer
 # wait instead of losing samples. (Volatile: the supervisor starts the graph only once every endpoint is matched.)
@@ -45,7 +45,8 @@ class TopicPublisher:
         self._publish = intra.raw_publish(self.pub)
 
     def send(self, step: int, values) -> None:
-        data = (float(step), *map(float, values))
+        # (A numpy array's numbers as floats at once: packing its scalars one by one costs twice the message.)
+        data = (step, *(values.tolist() if hasattr(values, "tolist") else values))
         if len(data) != self.size:
             raise ValueError(f"{self.topic}: {len(data)} entries for layout {self.label}")
         self._publish(cdr.encode(self.label, data))
@@ -277,11 +278,11 @@ class HkNode(Node):
     def subscribe(self, topic: str, callback: Callable[[int, list[float]], None]):
         """Subscribe to a topic of the topic table (read as CDR bytes: no message objects are built);
         malformed messages are rejected before ``callback``."""
-        layout = self.topics[topic]
+        read = reader(topic, self.topics[topic])
 
         def on_raw(raw: bytes):
             try:
-                step, values = check(topic, layout, cdr.decode(raw))
+                step, values = read(raw)
             except (BadMessage, cdr.CdrError) as err:
                 self.reject(str(err))
                 return

@@ -8,7 +8,10 @@ gets as a parameter): a robot with other motors needs no change here.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from functools import lru_cache
+
+from .cdr import decode_as
 
 # Topic names, relative: they live in the graph's namespace (/hk by default) and can be remapped with -r.
 TOPIC_NAMES = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "motor_commands", "b", "h2_status",
@@ -69,6 +72,14 @@ def label(layout: Sequence[str]) -> str:
 
 class BadMessage(ValueError):
     """A message that does not fit its topic's layout."""
+
+
+@lru_cache(maxsize=None)
+def reader(topic: str, layout: tuple[str, ...]) -> Callable[[bytes], tuple[int, list[float]]]:
+    """The function that reads a message of ``topic`` from its CDR bytes: (step, values); CdrError for bytes that
+    are no Float64MultiArray, BadMessage for one that does not fit the layout (``check``)."""
+    text, size = label(layout), len(layout)
+    return lambda raw: check(topic, layout, decode_as(raw, text, size))
 
 
 def check(topic: str, layout: Sequence[str], data) -> tuple[int, list[float]]:

@@ -47,7 +47,7 @@ from hk_common.topics import (
     STANDARD_TOPICS,
     TASK,
     BadMessage,
-    check,
+    reader,
     topic_table,
 )
 from hk_sim.config import SimConfig, all_sim_keys
@@ -217,7 +217,7 @@ class ViewerNode(HkNode):
                 stamp_ns = cdr.decode_stamp(raw, STAMP_OFFSET[name])
             else:
                 name = topic.rsplit("/", 1)[-1]
-                step, values = check(name, self.topics[name], cdr.decode(raw))
+                step, values = reader(name, self.topics[name])(raw)
                 stamp_ns = step * self.dt_ns
         except (BadMessage, cdr.CdrError) as err:
             self.rejected += 1

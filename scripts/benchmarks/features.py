@@ -1,0 +1,127 @@
+"""What each of a run's guarantees costs the lock-step step, beside the floor: the gap as a sum of named parts."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from hk_bringup.without import FEATURES
+
+from .common import ROOT, bench, spread, timed
+
+
+def graph_run(steps: int, mode: str, without: str | None) -> tuple[float, float]:
+    """(control steps per second, CPU us a step of all its processes) of a lock-step run of config/paper.yaml,
+    composed or one process per node."""
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--quiet", "--no-figure", "--steps",
+                        str(steps), "--run-dir", tmp, *(["--composed"] if mode == "composed" else []),
+                        *(["--without", without] if without else [])], check=True)
+        summary = json.loads((Path(tmp) / "summary.json").read_text())
+    return summary["steps_per_s"], sum(summary["cpu_s"].values()) / steps * 1e6
+
+
+def floor_run(steps: int, mode: str) -> tuple[float, float]:
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "floor_graph.py"), "--steps", str(steps),
+                          *(["--composed"] if mode == "composed" else [])], check=True, capture_output=True, text=True)
+    floor = json.loads(out.stdout)
+    return floor["steps_per_s"], floor["cpu_s"] / steps * 1e6
+
+
+@bench
+def features(args) -> dict:
+    """The graph as it runs, the graph without each feature of hk_bringup.without in turn (run_graph.py --without
+    NAME) and its floor (floor_graph.py, which pays the run's partition and its /parameter_events recording as the
+    graph does), in both modes; ``--graph-rounds`` rounds, each running them all in an order that turns with the
+    round. Shares are of the graph's step, within a round, in wall time and in the CPU time of all the run's
+    processes (``cpu_*``; the steadier of the two on a shared machine, and what one process per node on two cores
+    is bound by): a feature's share is what leaving it out saves (``*_share_<feature>``), the gap is what the floor
+    does not spend (``*_gap_to_floor``), and ``*_unnamed`` what the named parts leave of the gap. Then, free of the
+    graph's noise, the CPU of what cannot be left out (``step_*_us``): the views' publishing and recording, each
+    node's check of its inputs, the recorder's reading of every message."""
+    variants = [None, *FEATURES, "floor"]
+    rounds: dict[str, list[float]] = {}
+
+    def note(key: str, value: float) -> None:
+        rounds.setdefault(key, []).append(value)
+    for r in range(args.graph_rounds):
+        for mode in ("composed", "processes"):
+            order = variants[r % len(variants):] + variants[:r % len(variants)]
+            runs = {v: floor_run(args.graph_steps, mode) if v == "floor" else graph_run(args.graph_steps, mode, v)
+                    for v in order}
+            note(f"{mode}_steps_per_s", runs[None][0])
+            note(f"{mode}_vs_floor", runs[None][0] / runs["floor"][0])
+            note(f"{mode}_cpu_us_per_step", runs[None][1])
+            note(f"{mode}_floor_cpu_us_per_step", runs["floor"][1])
+            for prefix, cost in ((mode, {v: 1 / rate for v, (rate, _) in runs.items()}),
+                                 (f"{mode}_cpu", {v: cpu for v, (_, cpu) in runs.items()})):
+                full = cost[None]
+                shares = {name: (full - cost[name]) / full for name in FEATURES}
+                gap = (full - cost["floor"]) / full
+                note(f"{prefix}_gap_to_floor", gap)
+                for name, share in shares.items():
+                    note(f"{prefix}_share_{name}", share)
+                note(f"{prefix}_unnamed", gap - sum(shares.values()))
+    out = {"steps": args.graph_steps, "rounds": args.graph_rounds}
+    out.update({key: spread(values) for key, values in rounds.items()})
+    out.update(step_cpu(args.repeats))
+    out["target"] = ">= 0.95 of the floor in both modes; each feature's share of the step named"
+    return out
+
+
+def step_cpu(repeats: int) -> dict:
+    """What a lock-step step spends on the views and the checks, in CPU us, in this process: the simulator's
+    publishing of its three per-step views (to no subscriber) and the recorder's taking of them; every node's
+    reading of its inputs (decoded and checked: hk_common.topics.reader) and the recorder's of every topic."""
+    import rclpy
+
+    from hk_bringup.params import load_experiment
+    from hk_bringup.recorder import Recorder, view_step
+    from hk_common.cdr import encode
+    from hk_common.dataflow import STEP, periodic, reads
+    from hk_common.topics import STAMPED_EVERY_STEP, label, reader, topic_table
+    from hk_sim.views import StandardViews
+    from hk_sim.world import Simulator
+    cfg = load_experiment(ROOT / "config" / "paper.yaml")
+    layouts = topic_table(cfg.sim.motors)
+    rclpy.init()
+    node = rclpy.create_node("bench_step_cpu", namespace="/hk")
+    try:
+        views = StandardViews(node, cfg.sim, cfg.task)
+        with Simulator(cfg.sim, cfg.task.goal_points) as sim:
+            obs = [sim.reset(1)] + [sim.step([0.5, 0.4, 0.5, 0.4]) for _ in range(199)]
+        publish = timed(lambda: [views.publish(o, 0) for o in obs], repeats) / len(obs)
+        sent = []
+        views._joint_states, views._odom, views._markers = (
+            lambda raw, t=t: sent.append((t, raw)) for t in STAMPED_EVERY_STEP)
+        for o in obs:
+            views.publish(o, 0)
+        with tempfile.TemporaryDirectory() as tmp:
+            recorder = Recorder(node, Path(tmp) / "bag", layouts, lambda *a: None, cfg.sim.control_dt)
+            dt_ns = cfg.sim.control_dt * 1e9
+
+            def record():
+                for topic, raw in sent:
+                    recorder.record(f"/hk/{topic}", raw)
+                    view_step(topic, raw, dt_ns)
+            take = timed(record, repeats) / len(obs)
+            recorder.close()
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    # A message of each topic as the graph sends it; a step's reads: each node's inputs, and the recorder's.
+    messages = {t: encode(label(layout), [7.0] + [0.25] * (len(layout) - 1)) for t, layout in layouts.items()}
+    node_reads = [t for n in STEP for t in reads(n) if t in messages]
+    readers = {t: reader(t, layouts[t]) for t in messages}
+
+    def read(topics):
+        for _ in range(100):
+            for t in topics:
+                readers[t](messages[t])
+    per_step = 1e6 / 100
+    return {"step_views_publish_us": publish * 1e6, "step_views_recording_us": take * 1e6,
+            "step_node_input_checks_us": timed(lambda: read(node_reads), repeats) * per_step,
+            "step_recorder_reading_us": timed(lambda: read([t for t in messages if t not in periodic()]),
+                                             repeats) * per_step}
