@@ -6,14 +6,15 @@ nothing in the nodes but pairing inputs by step and publishing CDR bytes; the si
 runner's whole work of a step (physics, H1, pre/post-processing, H2). So a run of this graph is what messaging
 through rclpy costs on top of the batch runner, and bench.py sets the project's graph beside it. Composed, the
 nodes hand their messages over in-process as the project's container does (hk_common.intra). It pays what a run
-must do for its guarantees as the project's graph does: its readers sit in a DDS partition of the run's own, and
-its recorder records /parameter_events.
+must do for its guarantees as the project's graph does: its readers sit in a DDS partition of the run's own, its
+recorder records /parameter_events, and each node reads its inputs as the graph's nodes do (decoded and checked:
+hk_common.topics.reader).
 
     .venv/bin/python scripts/floor_graph.py --steps N --out DIR [--composed] [--no-recorder]
 
 DIR/floor.json: steps per second, and the time a step of the batch runner's work took inside the graph (to set
 beside the same work in a process of its own); printed with it, the CPU time of the graph's processes during the
-steps (``cpu_s``). --no-recorder leaves the recorder out: what it costs.
+steps (``cpu_s``, s: process -> its nodes). --no-recorder leaves the recorder out: what it costs.
 """
 from __future__ import annotations
 
@@ -58,7 +59,7 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
     from hk_common.intra import raw_publish, raw_subscription
     from hk_common.joins import StepJoin
     from hk_common.node import LOCKSTEP_QOS
-    from hk_common.topics import topic_table
+    from hk_common.topics import reader, topic_table
     from hk_sim.bodies.nimm4 import Nimm4
     layouts = topic_table(Nimm4.MOTORS)
 
@@ -91,6 +92,7 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
             self.sends = [raw_publish(pub) for pub, _, _ in self.pubs]
             self.subs = [raw_subscription(self, Float64MultiArray, t, lambda raw, i=i: self.take(i, raw), LOCKSTEP_QOS)
                          for i, (t, _) in enumerate(inputs)]
+            self.readers = [reader(t, layouts[t]) for t, _ in inputs]
             if name == "hk_sim":
                 from hk_bringup.batch import Run
                 from hk_bringup.params import load_experiment
@@ -117,7 +119,7 @@ def make_node(name: str, run_dir: Path, steps: int, recorder: bool):
             self.send(0)
 
         def take(self, i: int, raw: bytes) -> None:
-            self.join.push(i, int(cdr.decode(raw)[0]), None)
+            self.join.push(i, self.readers[i](raw)[0], None)
 
         def emit(self, k: int, _inputs) -> None:
             if name != "hk_sim":
@@ -207,9 +209,10 @@ def run_floor(steps: int, composed: bool, out: Path, recorder: bool = True) -> d
             if time.monotonic() > deadline or any(p.poll() not in (None, 0) for p in procs):
                 raise RuntimeError("the floor graph did not finish")
             if cpu_at_start is None and (out / "started").exists():
-                cpu_at_start = summed(procs, cpu_s)
+                cpu_at_start = [summed([p], cpu_s) for p in procs]
             time.sleep(0.01)
-        cpu = summed(procs, cpu_s) - (cpu_at_start or 0.0)
+        at_start = cpu_at_start or [0.0] * len(procs)
+        cpu = {",".join(g): summed([p], cpu_s) - at for g, p, at in zip(groups, procs, at_start)}
         time.sleep(0.3)                               # the recorder takes the last step's messages
         return {**json.loads((out / "floor.json").read_text()), "cpu_s": cpu}
     finally:

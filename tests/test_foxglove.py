@@ -79,9 +79,11 @@ def watching(port: int, proc, seconds: float) -> Client:
 
 
 def assert_every_channel(seen: Counter, at_least: int) -> None:
-    """Each channel that carries a message a step got at least ``at_least`` of them."""
-    assert all(seen[t] >= at_least for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics",
-                                                               "/hk/robot_description"}), seen
+    """Each channel that carries a message a step got at least ``at_least`` of them, a latched one (sent when it
+    changes) its newest."""
+    latched = {"/hk/robot_description", "/hk/markers"}
+    assert all(seen[t] >= at_least for t in CHANNELS - {"/hk/h1_state", "/hk/scene", "/diagnostics", *latched}), seen
+    assert all(seen[t] >= 1 for t in latched), seen
 
 
 def test_a_client_sees_the_graph_as_recorded_a_second_joins_and_garbage_harms_nothing(tmp_path):

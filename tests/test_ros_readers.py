@@ -96,15 +96,17 @@ def test_rosbags_reads_every_topic_and_the_standard_views_hold_the_run(tmp_path,
                 assert np.array_equal(joints[k].position, obs.joints[0]), f"step {k}"
                 obs = sim.step(commands[k])
 
-    # markers: the arena's boxes and the goals, the active one as the trajectory has it.
+    # markers: the arena's boxes and the goals, the active one as the trajectory has it, at the first step and at
+    # each step where the active goal changes.
     markers = {round(stamp(m.markers[0]) / dt): m.markers for m in messages["/hk/markers"]}
-    active = dict(zip(steps, columns(trace, "active_goal")[:, 0].astype(int)))
-    for k in steps:
-        arena = [m for m in markers[k] if m.ns == "arena"]
-        labels = {m.id: m.text for m in markers[k] if m.ns == "goal_labels"}
+    active = columns(trace, "active_goal")[:, 0].astype(int)
+    assert sorted(markers) == [k for k in steps if k == steps[0] or active[k] != active[k - 1]]
+    for k, drawn in markers.items():
+        arena = [m for m in drawn if m.ns == "arena"]
+        labels = {m.id: m.text for m in drawn if m.ns == "goal_labels"}
         assert len(arena) == len(cfg.sim.boxes) and len(labels) == len(cfg.task.goal_points)
         assert labels[active[k]].endswith("(active)") and sum(t.endswith("(active)") for t in labels.values()) == 1
-        assert {round(stamp(m) / dt) for m in markers[k]} == {k} and {m.header.frame_id for m in markers[k]} == {"odom"}
+        assert {round(stamp(m) / dt) for m in drawn} == {k} and {m.header.frame_id for m in drawn} == {"odom"}
 
     # robot_description: once, the URDF of the body the run simulated.
     (description,) = messages["/hk/robot_description"]

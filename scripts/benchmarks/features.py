@@ -27,7 +27,7 @@ def floor_run(steps: int, mode: str) -> tuple[float, float]:
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "floor_graph.py"), "--steps", str(steps),
                           *(["--composed"] if mode == "composed" else [])], check=True, capture_output=True, text=True)
     floor = json.loads(out.stdout)
-    return floor["steps_per_s"], floor["cpu_s"] / steps * 1e6
+    return floor["steps_per_s"], sum(floor["cpu_s"].values()) / steps * 1e6
 
 
 @bench
@@ -94,7 +94,7 @@ def step_cpu(repeats: int) -> dict:
             obs = [sim.reset(1)] + [sim.step([0.5, 0.4, 0.5, 0.4]) for _ in range(199)]
         publish = timed(lambda: [views.publish(o, 0) for o in obs], repeats) / len(obs)
         sent = []
-        views._joint_states, views._odom, views._markers = (
+        views._joint_states, views._odom = (
             lambda raw, t=t: sent.append((t, raw)) for t in STAMPED_EVERY_STEP)
         for o in obs:
             views.publish(o, 0)

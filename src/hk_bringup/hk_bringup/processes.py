@@ -183,9 +183,9 @@ class NodeProcesses:
         """Resident memory of the node processes in MB."""
         return summed(self.procs.values(), lambda p: p.memory_info().rss) / 2 ** 20
 
-    def cpu_s(self) -> float:
-        """The CPU time (user and system) the node processes have used so far, in s."""
-        return summed(self.procs.values(), cpu_s)
+    def cpu_s(self) -> dict[str, float]:
+        """The CPU time (user and system) each node process (or the container) has used so far, in s."""
+        return {name: summed([proc], cpu_s) for name, proc in self.procs.items()}
 
 
 def cpu_s(process) -> float:

@@ -14,8 +14,8 @@ from pathlib import Path
 from hk_common.cdr import CdrError, decode_stamp
 from hk_common.dataflow import periodic
 from hk_common.topics import (
+    LATCHED_TOPICS,
     POSE,
-    ROBOT_DESCRIPTION,
     STAMP_OFFSET,
     STAMPED_EVERY_STEP,
     STANDARD_TOPICS,
@@ -120,7 +120,7 @@ class Recorder:
         over the control step."""
         from hk_common.intra import raw_subscription
         from hk_common.msg_definitions import message_class
-        from hk_common.node import DESCRIPTION_QOS, VIEW_QOS
+        from hk_common.node import LATCHED_QOS, VIEW_QOS
         dt_ns = control_dt * 1e9
         for name, msg_type in STANDARD_TOPICS.items():
             full = f"{namespace}/{name}"
@@ -136,7 +136,7 @@ class Recorder:
                     else:
                         self.last_step[topic] = max(step, self.last_step.get(topic, -1))
             self.topic_index[name] = len(self.subs)
-            qos = DESCRIPTION_QOS if name == ROBOT_DESCRIPTION else VIEW_QOS
+            qos = LATCHED_QOS if name in LATCHED_TOPICS else VIEW_QOS
             self.subs.append(raw_subscription(self.node, message_class(msg_type), full, callback, qos))
 
     def on_clock(self, raw: bytes) -> None:
@@ -220,7 +220,7 @@ def count_clock(last_steps: dict[str, int]) -> int:
     return last_steps.get(CLOCK, -1) + 1
 
 
-PERIODIC = periodic() | {ROBOT_DESCRIPTION}    # topics with a message every few steps (or once), not every step
+PERIODIC = periodic() | set(LATCHED_TOPICS)    # topics with a message every few steps or on a change, not each step
 
 
 def recorded_through(last_steps: dict[str, int], published: set[str]) -> int:

@@ -33,7 +33,7 @@ from hk_common.node_params import NodeParams
 from hk_common.paradigms import PARADIGMS
 from hk_common.schedule import Schedule
 from hk_common.spin import make_executor
-from hk_common.topics import ROBOT_DESCRIPTION, STAMPED_EVERY_STEP, STANDARD_TOPICS, reader
+from hk_common.topics import LATCHED_TOPICS, STAMPED_EVERY_STEP, STANDARD_TOPICS, reader
 from hk_sim.config import SimNodeParams
 from hk_view.scene import SceneBuilder
 from hk_view.serving import VIEWER, check_port
@@ -158,7 +158,7 @@ class Supervisor:
         self.schedule = Schedule(cfg.task, cfg.sim.control_dt)
         self.started = self.ended = None
         self.rss_mb = {}
-        self.cpu_s = {}                        # CPU time from the start to the end of the steps: nodes, supervisor
+        self.cpu_s = {}                        # CPU s from the start to the end of the steps: each process
         self.published: set[str] = set()       # the topics that had publishers when the run started
         self.publishers_of: dict[str, list[str]] = {}   # topic -> the nodes that published it then
         self.reports: dict[str, dict] = {}     # node -> its latest /diagnostics values
@@ -233,7 +233,7 @@ class Supervisor:
                                          parameter_events="parameter_events" not in self.without)
             self.wait_and_start(node, executor)
             self.started = time.perf_counter()
-            self.cpu_s = {"nodes": -self.processes.cpu_s(), "supervisor": -time.process_time()}
+            self.cpu_s = self.cpu_so_far()      # (at the start; the steps' own at the end)
             self.progress(f"graph up on ROS_DOMAIN_ID {lock.domain_id}: "
                           f"{', '.join(self.processes.procs)} ({'composed' if self.composed else 'one process each'})")
             if self.viewer is not None:
@@ -445,11 +445,14 @@ class Supervisor:
                 self.foreign.note(self.rcl_node)
                 self.report(t0)
         self.ended = time.perf_counter()
-        self.cpu_s["nodes"] += self.processes.cpu_s()
-        self.cpu_s["supervisor"] += time.process_time()
+        self.cpu_s = {name: s - self.cpu_s.get(name, 0.0) for name, s in self.cpu_so_far().items()}
         import psutil
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
+
+    def cpu_so_far(self) -> dict[str, float]:
+        """The CPU time each process of the run has used, in s: each node's (or the container's), this one's."""
+        return {**self.processes.cpu_s(), "supervisor": time.process_time()}
 
     def stall_after(self, lockstep: bool) -> float:
         """Seconds without progress that make a stall: --stall-timeout, and in real time at least three control
@@ -465,7 +468,7 @@ class Supervisor:
     def stall_message(self, steps: dict[str, int], progress: int) -> str:
         """What a lock-step run that stopped advancing waits for: the topics furthest behind, the nodes that
         publish them, the last step of every topic, and the messages the nodes refused (a wrong step, say)."""
-        topics = sorted(self.published - {ROBOT_DESCRIPTION})      # (one message, no step)
+        topics = sorted(self.published - set(LATCHED_TOPICS))      # (sent on a change, no step)
         behind = recorded_through(steps, self.published)
         waiting = [f"{t} of step {behind + 1} (from {', '.join(self.publishers_of.get(t, ['?']))})"
                    for t in sorted(self.published - PERIODIC) if steps.get(t, -1) == behind]

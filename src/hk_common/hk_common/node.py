@@ -28,11 +28,12 @@ LOCKSTEP_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=Histor
 # The standard views (hk_sim.views): reliable as ROS tools subscribe by default, but keep-last, so that a reader
 # that falls behind loses the oldest messages instead of holding the writer; deep enough that the recorder, which
 # takes every message, keeps up under load: 1000 steps (at 100 it lost a step with both cores busy; a writer
-# holds that many only while a reader lags, about 4 MB with the markers).
+# holds that many only while a reader lags, about 1 MB).
 VIEW_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1000,
                       durability=DurabilityPolicy.VOLATILE)
-# robot_description as robot_state_publisher sends it: the one message kept for every late joiner.
-DESCRIPTION_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1,
+# What is sent when it changes (robot_description as robot_state_publisher sends it, the markers): the newest
+# message kept for every late joiner.
+LATCHED_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=1,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 

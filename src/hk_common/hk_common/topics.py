@@ -22,7 +22,10 @@ TOPIC_NAMES = ("wheel_velocities", "pose", "task", "sensors_c", "motors_c", "mot
 JOINT_STATES, ODOM, MARKERS, ROBOT_DESCRIPTION = "joint_states", "odom", "markers", "robot_description"
 STANDARD_TOPICS = {JOINT_STATES: "sensor_msgs/msg/JointState", ODOM: "nav_msgs/msg/Odometry",
                    MARKERS: "visualization_msgs/msg/MarkerArray", ROBOT_DESCRIPTION: "std_msgs/msg/String"}
-STAMPED_EVERY_STEP = (JOINT_STATES, ODOM, MARKERS)      # one message a step, stamped with its simulated time
+STAMPED_EVERY_STEP = (JOINT_STATES, ODOM)      # one message a step, stamped with its simulated time
+# Sent when they change (the markers, stamped: at the start and when the active goal or the task changes; the
+# description once), latched: the newest kept for every late joiner (hk_common.node.LATCHED_QOS).
+LATCHED_TOPICS = (MARKERS, ROBOT_DESCRIPTION)
 STAMP_OFFSET = {JOINT_STATES: 4, ODOM: 4, MARKERS: 8}   # where in the CDR bytes the stamp lies (hk_common.cdr)
 
 # The layouts that do not depend on the robot.

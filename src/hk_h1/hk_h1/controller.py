@@ -72,7 +72,7 @@ class Controller(ABC):
         x = np.asarray(x, dtype=float)
         if x.shape != (self.sensors,):
             raise ValueError(f"{type(self).__name__}: expected {self.sensors} sensor values, got shape {x.shape}")
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             raise ValueError(f"{type(self).__name__}: sensor values must be finite, got {x.tolist()}")
         return x
 

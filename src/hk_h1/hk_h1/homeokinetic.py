@@ -51,7 +51,7 @@ def solve(L: np.ndarray, b: np.ndarray, diagonal: bool) -> np.ndarray:
     """L^-1 b; for the independent channels L is diagonal and a division is exact and 10x cheaper."""
     if diagonal:
         d = np.diagonal(L)
-        if not np.all(d):
+        if not d.all():
             raise np.linalg.LinAlgError("singular L")
         return b / d
     return np.linalg.solve(L, b)
@@ -71,7 +71,7 @@ def channel_errors(A, C, h, x_t, x_d, y_d) -> np.ndarray:
     xi = x_t - a * y_d
     _, g1, _ = tanh_derivs(c * x_d + h)
     L = a * g1 * c
-    if not np.all(L):
+    if not L.all():
         raise np.linalg.LinAlgError("singular L")
     return (xi / L) ** 2
 
@@ -159,7 +159,8 @@ class Homeokinetic(DiagonalInternals, Controller):
         else:
             rate = cfg.eps * (np.where(self._y[-1] < 0, 10.0, 1.0) if cfg.bias_rule == "nonsymmetric" else 1.0)
             dh = clipped(-rate * grad_h, clip)
-        if not (np.all(np.isfinite(dC)) and np.all(np.isfinite(dA)) and np.all(np.isfinite(dh))):
+        # (The arrays' own methods: np.all's dispatch costs more than the test on arrays this small.)
+        if not (np.isfinite(dC).all() and np.isfinite(dA).all() and np.isfinite(dh).all()):
             self.skipped += 1
             return
         self.C += dC

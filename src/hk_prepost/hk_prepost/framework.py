@@ -9,6 +9,7 @@ the step; a b requested during the step takes effect for that step's motor comma
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -22,7 +23,7 @@ def check_factors(b, motors: int) -> np.ndarray:
     b = np.asarray(b, dtype=float)
     if b.shape != (motors,):
         raise FactorError(f"expected {motors} factors b (one per motor), got shape {b.shape}")
-    if not np.all(np.isfinite(b)) or np.any(b <= 0):
+    if not all(0.0 < v < math.inf for v in b.tolist()):     # (a few numbers, each step: quicker than numpy's)
         raise FactorError(f"factors b must be positive and finite, got {b.tolist()}")
     return b
 

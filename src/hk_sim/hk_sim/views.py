@@ -6,15 +6,17 @@ and robot_state_publisher read. The simulator node publishes them (hk_common.top
 - ``odom`` (nav_msgs/Odometry), every step: the robot's exact pose and velocity, frame ``odom`` (the arena: its
   centre, x and y as the world's) to ``base_link`` (on the ground under the robot's centre, heading as the body),
   in the plane: z 0, a yaw-only orientation; the twist in ``base_link``. Covariances 0: the pose is exact.
-- ``markers`` (visualization_msgs/MarkerArray), every step: the walls and boxes (namespace ``arena``), the goals'
-  reach circles (``goals``, the active one green) and labels (``goal_labels``), in frame ``odom``.
+- ``markers`` (visualization_msgs/MarkerArray), at the first step and whenever the active goal or the task
+  changes, latched: the walls and boxes (namespace ``arena``), the goals' reach circles (``goals``, the active one
+  green) and labels (``goal_labels``), in frame ``odom``. (Each step, they were the views' dearest message, for a
+  scene that stays as it is between goals: RViz and Foxglove keep a marker until it is replaced.)
 - ``robot_description`` (std_msgs/String), once, transient local: the URDF of the body (hk_sim.urdf).
 
-Each per-step message is stamped with the step's simulated time and sent reliable, keep-last (VIEW_QOS): a slow
-or absent reader loses old messages and never holds a lock-step run. Serializing a message object costs 30-45 us
-(JointState, Odometry) and 300 us (the MarkerArray), as much as the graph may spend on them all: so each message is
-serialized once, with sentinel values where the numbers change, and at each step only the numbers are written into
-those bytes (Patched; the markers again when the active goal or the task changes).
+Each message is stamped with the step's simulated time; the per-step ones are sent reliable, keep-last
+(VIEW_QOS): a slow or absent reader loses old messages and never holds a lock-step run. Serializing a message
+object costs 30-45 us (JointState, Odometry), as much as the graph may spend on them all: so each is serialized
+once, with sentinel values where the numbers change, and at each step only the numbers are written into those bytes
+(Patched).
 """
 from __future__ import annotations
 
@@ -30,7 +32,7 @@ from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from hk_common import intra
-from hk_common.node import DESCRIPTION_QOS, VIEW_QOS
+from hk_common.node import LATCHED_QOS, VIEW_QOS
 from hk_common.topics import JOINT_STATES, MARKERS, ODOM, ROBOT_DESCRIPTION
 
 from .urdf import BASE, robot_urdf
@@ -58,30 +60,26 @@ def _find_all(data: bytes, pattern: bytes) -> list[int]:
 
 
 class Patched:
-    """A message serialized once, its header stamps and chosen numbers sentinels (``fill`` puts the doubles it is
+    """A message serialized once, its header's stamp and chosen numbers sentinels (``fill`` puts the doubles it is
     given into the fields that change, in the order ``write`` will give their values): ``write`` copies the bytes
     with the new stamp and values in those places. The layout cannot move: strings and sequence lengths stay."""
 
     def __init__(self, message, fill=None, count: int = 0):
-        stamped = [m.header for m in getattr(message, "markers", [message])]
-        for header in stamped:
-            header.stamp = _STAMP
+        message.header.stamp = _STAMP
         sentinels = [_sentinel(k) for k in range(count)]
         if fill is not None:
             fill(iter(sentinels))
         data = serialize_message(message)
-        self.stamps = _find_all(data, _STAMP_BYTES)
+        stamps = _find_all(data, _STAMP_BYTES)
         self.places = [_find_all(data, struct.pack("<d", v)) for v in sentinels]
-        if len(self.stamps) != len(stamped) or any(len(p) != 1 for p in self.places):
+        if len(stamps) != 1 or any(len(p) != 1 for p in self.places):
             raise RuntimeError(f"{type(message).__name__}: the sentinels are not each in one place of its bytes")
-        self.places = [p[0] for p in self.places]
+        self.stamp_at, self.places = stamps[0], [p[0] for p in self.places]
         self.data = bytearray(data)
 
     def write(self, sec: int, nanosec: int, values=()) -> bytes:
         data = self.data
-        stamp = struct.pack("<iI", sec, nanosec)
-        for at in self.stamps:
-            data[at:at + 8] = stamp
+        struct.pack_into("<iI", data, self.stamp_at, sec, nanosec)
         for at, value in zip(self.places, values):
             struct.pack_into("<d", data, at, value)
         return bytes(data)
@@ -101,9 +99,10 @@ class StandardViews:
         self.sim_cfg = sim_cfg
         self._joint_states = intra.raw_publish(node.create_publisher(JointState, JOINT_STATES, VIEW_QOS))
         self._odom = intra.raw_publish(node.create_publisher(Odometry, ODOM, VIEW_QOS))
-        self._markers = intra.raw_publish(node.create_publisher(MarkerArray, MARKERS, VIEW_QOS))
-        # Sent once and kept for late joiners by DDS itself (never through the in-process bus, which keeps none).
-        self.description = node.create_publisher(String, ROBOT_DESCRIPTION, DESCRIPTION_QOS)
+        # Sent when they change and kept for late joiners by DDS itself (never through the in-process bus, which
+        # keeps none).
+        self.markers = node.create_publisher(MarkerArray, MARKERS, LATCHED_QOS)
+        self.description = node.create_publisher(String, ROBOT_DESCRIPTION, LATCHED_QOS)
         self.description.publish(String(data=robot_urdf(sim_cfg)))
         n = len(self.motors)
 
@@ -119,7 +118,7 @@ class StandardViews:
         od = Odometry(child_frame_id=BASE)
         od.header.frame_id = ODOM_FRAME
         self.odom = Patched(od, pose, 7)
-        self.task, self.active, self.markers = task, None, None
+        self.task, self.active = task, None
 
     def configure(self, task) -> None:
         """A changed task (the reach radius): the markers are drawn again."""
@@ -136,8 +135,10 @@ class StandardViews:
                                                   c * vx + s * vy, -s * vx + c * vy, wz)))
         if active_goal != self.active:
             self.active = active_goal
-            self.markers = Patched(MarkerArray(markers=marker_list(self.sim_cfg, self.task, active_goal)))
-        self._markers(self.markers.write(sec, nanosec))
+            markers = marker_list(self.sim_cfg, self.task, active_goal)
+            for m in markers:
+                m.header.stamp = Time(sec=sec, nanosec=nanosec)
+            self.markers.publish(MarkerArray(markers=markers))
 
 
 def marker_list(sim_cfg, task, active_goal: int) -> list[Marker]:

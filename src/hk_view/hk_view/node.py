@@ -36,14 +36,14 @@ from hk_common import cdr
 from hk_common.config import param
 from hk_common.intra import destroy_raw_subscription, raw_subscription
 from hk_common.msg_definitions import definition, message_class
-from hk_common.node import DESCRIPTION_QOS, HkNode
+from hk_common.node import LATCHED_QOS, HkNode
 from hk_common.node_params import NodeParams
 from hk_common.spin import spin_node
 from hk_common.topics import (
+    LATCHED_TOPICS,
     POSE,
     ROBOT_DESCRIPTION,
     STAMP_OFFSET,
-    STAMPED_EVERY_STEP,
     STANDARD_TOPICS,
     TASK,
     BadMessage,
@@ -119,7 +119,8 @@ class ViewerNode(HkNode):
         self.channels = {topic: Channel(topic, message_encoding="cdr", schema=ros_schema[msg_type])
                          for topic, msg_type in self.types.items()}
         self.description_topic = f"{ns}/{ROBOT_DESCRIPTION}"
-        self.description: bytes | None = None       # the URDF, sent again to each client that subscribes to it
+        self.latched_topics = {f"{ns}/{t}" for t in LATCHED_TOPICS}
+        self.latched: dict[str, bytes] = {}          # the newest URDF and markers, sent again to each new client
         # The nodes' /diagnostics, a message a second each: every one is sent on, from a subscription of its own.
         self.diagnostics = Channel(DIAGNOSTICS_TOPIC, message_encoding="cdr", schema=ros_schema[DIAGNOSTICS_TYPE])
         self.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC,
@@ -172,11 +173,11 @@ class ViewerNode(HkNode):
             self.subs[topic] = raw_subscription(self.reader, message_class(self.types[topic]),
                                                 self.resolve_topic_name(topic),
                                                 lambda raw, topic=topic: self.newest.__setitem__(topic, raw),
-                                                DESCRIPTION_QOS if topic == self.description_topic else VIEW_QOS)
+                                                LATCHED_QOS if topic in self.latched_topics else VIEW_QOS)
         if new & {c.topic() for c in self.scene_channels.values()}:
             self.scene.refresh()            # a client that has just come needs the world and the whole trace
-        if self.description_topic in new and self.description is not None:
-            self.newest.setdefault(self.description_topic, self.description)
+        for topic in new & set(self.latched):
+            self.newest.setdefault(topic, self.latched[topic])
 
     def reads(self) -> list[str]:
         return sorted(sub.topic_name for sub in self.subs.values()) if self.reader else ["what the recorder records"]
@@ -212,8 +213,8 @@ class ViewerNode(HkNode):
             if topic == CLOCK_TOPIC:
                 stamp_ns, name = cdr.decode_clock(raw), None
             elif topic == self.description_topic:
-                stamp_ns, self.description = self.latest_ns, raw
-            elif name in STAMPED_EVERY_STEP:
+                stamp_ns = self.latest_ns
+            elif name in STAMP_OFFSET:
                 stamp_ns = cdr.decode_stamp(raw, STAMP_OFFSET[name])
             else:
                 name = topic.rsplit("/", 1)[-1]
@@ -226,6 +227,8 @@ class ViewerNode(HkNode):
             return
         self.latest_ns = max(self.latest_ns, stamp_ns)
         self.channels[topic].log(raw, log_time=stamp_ns)
+        if topic in self.latched_topics:
+            self.latched[topic] = raw
         if name == "pose":
             self.scene.add(step, values[X - 1], values[Y - 1], values[YAW - 1])
         elif name == "task":
