@@ -73,8 +73,11 @@ def features(args) -> dict:
 
 def step_cpu(repeats: int) -> dict:
     """What a lock-step step spends on the views and the checks, in CPU us, in this process: the simulator's
-    publishing of its three per-step views (to no subscriber) and the recorder's taking of them; every node's
-    reading of its inputs (decoded and checked: hk_common.topics.reader) and the recorder's of every topic."""
+    publishing of its per-step views (to no subscriber) and the recorder's taking of them; every node's reading of
+    its inputs (decoded and checked: hk_common.topics.reader) and the recorder's of every topic. And what the
+    watching costs a second, whatever the rate of steps: a node's look at its inputs' publishers and its report on
+    /diagnostics (``watch_node_graph_us_per_s``: four looks and a report a second), the supervisor's look for
+    publishers outside the graph (``watch_foreign_us_per_s``: one every 2 s)."""
     import rclpy
 
     from hk_bringup.params import load_experiment
@@ -108,6 +111,7 @@ def step_cpu(repeats: int) -> dict:
                     view_step(topic, raw, dt_ns)
             take = timed(record, repeats) / len(obs)
             recorder.close()
+        looks = watching_cpu(node, cfg, repeats)
     finally:
         node.destroy_node()
         rclpy.shutdown()
@@ -123,5 +127,30 @@ def step_cpu(repeats: int) -> dict:
     per_step = 1e6 / 100
     return {"step_views_publish_us": publish * 1e6, "step_views_recording_us": take * 1e6,
             "step_node_input_checks_us": timed(lambda: read(node_reads), repeats) * per_step,
-            "step_recorder_reading_us": timed(lambda: read([t for t in messages if t not in periodic()]),
+            **looks, "step_recorder_reading_us": timed(lambda: read([t for t in messages if t not in periodic()]),
                                              repeats) * per_step}
+
+
+def watching_cpu(node, cfg, repeats: int) -> dict:
+    """A node's graph check (hk_common.node.HkNode: its look at its inputs' publishers, and the report it sends
+    once a second) and the supervisor's look for foreign publishers (hk_bringup.foreign_watch), CPU us a second."""
+    import yaml
+
+    from hk_bringup.foreign_watch import ForeignWatch
+    from hk_prepost.post_node import NODE as PostNode
+    with tempfile.TemporaryDirectory() as tmp:
+        params = Path(tmp) / "params.yaml"
+        params.write_text(yaml.safe_dump(cfg.to_params()))
+        post = PostNode(cli_args=["--ros-args", "--params-file", str(params), "-r", "__node:=hk_post",
+                                  "-r", "__ns:=/hk"])
+        look = timed(post._check_graph, repeats * 20)
+
+        def report():
+            post._reported = None
+            post._check_graph()
+        reported = timed(report, repeats * 20)
+        post.destroy_node()
+        watch = ForeignWatch([f"/hk/{t}" for t in cfg.topics], set(), Path(tmp), "/clock", lambda line: None)
+        foreign = timed(lambda: watch.note(node), repeats * 20)
+    return {"watch_node_graph_us_per_s": (3 * look + reported) * 1e6,      # (four looks a second, one reports)
+            "watch_foreign_us_per_s": foreign * 1e6 / 2.0}
