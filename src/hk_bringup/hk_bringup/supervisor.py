@@ -1,6 +1,6 @@
 """The graph supervisor: starts the nodes of a graph description, records every topic, watches the processes,
 and writes the run directory. ``scripts/run_graph.py`` is its command line. (It is longer than a module here
-should be, about 550 lines, because it holds a run's life in order: its parts with a job of their own are modules
+should be, about 570 lines, because it holds a run's life in order: its parts with a job of their own are modules
 of their own: process_state, processes, readiness, recorder, foreign_watch, trajectory, results.)
 
 The recorder: with one process per node it runs here and takes every topic over DDS, the trajectory as it comes;
