@@ -11,7 +11,7 @@ from hk_h1.controller import save_state
 from hk_h2.qlearning import save_tables
 
 pytestmark = pytest.mark.graph
-TIMING = {"wall_s", "stepping_s", "steps_per_s", "rss_mb", "graph"}
+TIMING = {"wall_s", "stepping_s", "steps_per_s", "rss_mb", "cpu_s", "graph"}
 
 
 @pytest.mark.timeout(400)

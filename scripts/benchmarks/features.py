@@ -32,38 +32,43 @@ def floor_run(steps: int, mode: str) -> tuple[float, float]:
 
 @bench
 def features(args) -> dict:
-    """The graph as it runs, the graph without each feature of hk_bringup.without in turn (run_graph.py --without
-    NAME) and its floor (floor_graph.py, which pays the run's partition and its /parameter_events recording as the
-    graph does), in both modes; ``--graph-rounds`` rounds, each running them all in an order that turns with the
-    round. Shares are of the graph's step, within a round, in wall time and in the CPU time of all the run's
-    processes (``cpu_*``; the steadier of the two on a shared machine, and what one process per node on two cores
-    is bound by): a feature's share is what leaving it out saves (``*_share_<feature>``), the gap is what the floor
-    does not spend (``*_gap_to_floor``), and ``*_unnamed`` what the named parts leave of the gap. Then, free of the
-    graph's noise, the CPU of what cannot be left out (``step_*_us``): the views' publishing and recording, each
-    node's check of its inputs, the recorder's reading of every message."""
-    variants = [None, *FEATURES, "floor"]
+    """The graph as it runs beside the graph without each feature of hk_bringup.without in turn (run_graph.py
+    --without NAME) and beside its floor (floor_graph.py, which pays the run's partition and its /parameter_events
+    recording as the graph does), in both modes; ``--graph-rounds`` rounds. Each comparison is a pair of runs one
+    after the other (which first turns with the round, the pairs' order too): this machine's speed drifts by more
+    between runs a minute apart than most features cost. Shares are of the graph's step, within a pair, in wall
+    time and in the CPU time of all the run's processes (``*_cpu_*``; what one process per node on two cores is
+    bound by): a feature's share is what leaving it out saves (``*_share_<feature>``), the gap is what the floor
+    does not spend (``*_gap_to_floor``), and ``*_unnamed`` what the named parts leave of the gap, all medians over
+    the rounds. Then, free of the graph's noise, the CPU of what cannot be left out (``step_*_us``, ``watch_*``)."""
+    others = [*FEATURES, "floor"]
     rounds: dict[str, list[float]] = {}
 
     def note(key: str, value: float) -> None:
         rounds.setdefault(key, []).append(value)
+
+    def run(mode: str, variant: str | None) -> tuple[float, float]:
+        return floor_run(args.graph_steps, mode) if variant == "floor" else graph_run(args.graph_steps, mode, variant)
     for r in range(args.graph_rounds):
         for mode in ("composed", "processes"):
-            order = variants[r % len(variants):] + variants[:r % len(variants)]
-            runs = {v: floor_run(args.graph_steps, mode) if v == "floor" else graph_run(args.graph_steps, mode, v)
-                    for v in order}
-            note(f"{mode}_steps_per_s", runs[None][0])
-            note(f"{mode}_vs_floor", runs[None][0] / runs["floor"][0])
-            note(f"{mode}_cpu_us_per_step", runs[None][1])
-            note(f"{mode}_floor_cpu_us_per_step", runs["floor"][1])
-            for prefix, cost in ((mode, {v: 1 / rate for v, (rate, _) in runs.items()}),
-                                 (f"{mode}_cpu", {v: cpu for v, (_, cpu) in runs.items()})):
-                full = cost[None]
-                shares = {name: (full - cost[name]) / full for name in FEATURES}
-                gap = (full - cost["floor"]) / full
-                note(f"{prefix}_gap_to_floor", gap)
-                for name, share in shares.items():
-                    note(f"{prefix}_share_{name}", share)
-                note(f"{prefix}_unnamed", gap - sum(shares.values()))
+            shares = {"": {}, "_cpu": {}}
+            for other in others[r % len(others):] + others[:r % len(others)]:
+                pair = (None, other) if r % 2 == 0 else (other, None)
+                runs = {v: run(mode, v) for v in pair}
+                (rate, cpu), (other_rate, other_cpu) = runs[None], runs[other]
+                note(f"{mode}_steps_per_s", rate)
+                note(f"{mode}_cpu_us_per_step", cpu)
+                for kind, full, without in (("", 1 / rate, 1 / other_rate), ("_cpu", cpu, other_cpu)):
+                    shares[kind][other] = (full - without) / full
+                if other == "floor":
+                    note(f"{mode}_vs_floor", rate / other_rate)
+                    note(f"{mode}_floor_cpu_us_per_step", other_cpu)
+            for kind, share in shares.items():
+                gap = share.pop("floor")
+                note(f"{mode}{kind}_gap_to_floor", gap)
+                for name, value in share.items():
+                    note(f"{mode}{kind}_share_{name}", value)
+                note(f"{mode}{kind}_unnamed", gap - sum(share.values()))
     out = {"steps": args.graph_steps, "rounds": args.graph_rounds}
     out.update({key: spread(values) for key, values in rounds.items()})
     out.update(step_cpu(args.repeats))
