@@ -12,6 +12,7 @@ from hk_bringup.bag import read_bag
 def test_a_feature_it_does_not_know_is_refused_in_one_line(tmp_path):
     line = refused_at_once(tmp_path / "run", "--steps", "20", "--without", "views,partiton")
     assert line == "error: --without 'views,partiton': 'partiton' is not one of views, partition, parameter_events\n"
+    assert "needs the name of one or more of views" in refused_at_once(tmp_path / "run", "--without", " , ")
 
 
 @pytest.mark.graph

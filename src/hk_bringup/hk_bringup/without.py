@@ -17,7 +17,8 @@ def parse_without(text: str) -> tuple[str, ...]:
     """The feature names of a --without value (comma-separated, each once); ConfigError naming a wrong one."""
     names = tuple(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
     unknown = [n for n in names if n not in FEATURES]
-    if unknown or not names:
-        raise ConfigError(f"--without {text!r}: {', '.join(map(repr, unknown)) or 'no name'} is not one of "
-                          f"{', '.join(FEATURES)}")
+    if not names:
+        raise ConfigError(f"--without needs the name of one or more of {', '.join(FEATURES)}")
+    if unknown:
+        raise ConfigError(f"--without {text!r}: {', '.join(map(repr, unknown))} is not one of {', '.join(FEATURES)}")
     return names
