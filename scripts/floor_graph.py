@@ -190,7 +190,7 @@ def spin(names: list[str], run_dir: Path, steps: int, recorder: bool) -> None:
 def run_floor(steps: int, composed: bool, out: Path, recorder: bool = True) -> dict:
     """floor.json of a run of the floor graph, composed or one process per node, in a ROS domain of its own (held
     as the project's graphs hold theirs), discovery on localhost as theirs."""
-    from hk_bringup.processes import DomainLock, cpu_s, summed
+    from hk_bringup.processes import DomainLock, process_cpu_s, summed
     from hk_common.discovery import configure_discovery
     from hk_common.topics import topic_table
     from hk_sim.bodies.nimm4 import Nimm4
@@ -209,10 +209,10 @@ def run_floor(steps: int, composed: bool, out: Path, recorder: bool = True) -> d
             if time.monotonic() > deadline or any(p.poll() not in (None, 0) for p in procs):
                 raise RuntimeError("the floor graph did not finish")
             if cpu_at_start is None and (out / "started").exists():
-                cpu_at_start = [summed([p], cpu_s) for p in procs]
+                cpu_at_start = [summed([p], process_cpu_s) for p in procs]
             time.sleep(0.01)
         at_start = cpu_at_start or [0.0] * len(procs)
-        cpu = {",".join(g): summed([p], cpu_s) - at for g, p, at in zip(groups, procs, at_start)}
+        cpu = {",".join(g): summed([p], process_cpu_s) - at for g, p, at in zip(groups, procs, at_start)}
         time.sleep(0.3)                               # the recorder takes the last step's messages
         return {**json.loads((out / "floor.json").read_text()), "cpu_s": cpu}
     finally:

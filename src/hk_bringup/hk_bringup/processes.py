@@ -185,10 +185,10 @@ class NodeProcesses:
 
     def cpu_s(self) -> dict[str, float]:
         """The CPU time (user and system) each node process (or the container) has used so far, in s."""
-        return {name: summed([proc], cpu_s) for name, proc in self.procs.items()}
+        return {name: summed([proc], process_cpu_s) for name, proc in self.procs.items()}
 
 
-def cpu_s(process) -> float:
+def process_cpu_s(process) -> float:
     """A psutil.Process's CPU time so far (user and system), in s."""
     times = process.cpu_times()
     return times.user + times.system
