@@ -3,6 +3,7 @@ row by row), finding the graph, and its errors."""
 import json
 import os
 import queue
+import re
 import signal
 import subprocess
 import sys
@@ -18,9 +19,16 @@ pytestmark = [pytest.mark.graph, pytest.mark.timeout(240)]
 HKROS2 = str(ROOT / "scripts" / "hkros2.py")
 
 
+# A log line of Fast DDS itself (its console log goes to stdout), such as the shared-memory transport's "Failed
+# init_port ...: open_and_lock_file failed" when two participants start at once: it is Fast DDS's, not the verb's
+# output (the stock ros2 CLI shows the same), and the transport falls back to another port.
+FAST_DDS_LOG = re.compile(r"^(\x1b\[[0-9;]*m)*\d{4}-\d\d-\d\d [\d:.]+ .*\[.*(RTPS|DDS)_\w+.* (Error|Warning|Info)\]")
+
+
 def hkros2(*args, env=None):
     proc = subprocess.run([sys.executable, HKROS2, *args], capture_output=True, text=True, timeout=90, env=env)
-    return proc.returncode, proc.stdout, proc.stderr
+    out = "".join(line for line in proc.stdout.splitlines(keepends=True) if not FAST_DDS_LOG.match(line))
+    return proc.returncode, out, proc.stderr
 
 
 def cli(run_dir, *args):
