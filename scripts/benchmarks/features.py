@@ -5,29 +5,35 @@ import json
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
+
+import numpy as np
 
 from hk_bringup.without import FEATURES
 
 from .common import ROOT, bench, spread, timed
 
+# The floor graph's process in the place of each of the graph's (the supervisor records, as the floor's recorder).
+FLOOR_PROCESS = {"supervisor": "hk_recorder"}
 
-def graph_run(steps: int, mode: str, without: str | None) -> tuple[float, float]:
-    """(control steps per second, CPU us a step of all its processes) of a lock-step run of config/paper.yaml,
+
+def graph_run(steps: int, mode: str, without: str | None) -> tuple[float, dict[str, float]]:
+    """(control steps per second, CPU us a step of each of its processes) of a lock-step run of config/paper.yaml,
     composed or one process per node."""
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--quiet", "--no-figure", "--steps",
                         str(steps), "--run-dir", tmp, *(["--composed"] if mode == "composed" else []),
                         *(["--without", without] if without else [])], check=True)
         summary = json.loads((Path(tmp) / "summary.json").read_text())
-    return summary["steps_per_s"], sum(summary["cpu_s"].values()) / steps * 1e6
+    return summary["steps_per_s"], {p: cpu / steps * 1e6 for p, cpu in summary["cpu_s"].items()}
 
 
-def floor_run(steps: int, mode: str) -> tuple[float, float]:
+def floor_run(steps: int, mode: str) -> tuple[float, dict[str, float]]:
     out = subprocess.run([sys.executable, str(ROOT / "scripts" / "floor_graph.py"), "--steps", str(steps),
                           *(["--composed"] if mode == "composed" else [])], check=True, capture_output=True, text=True)
     floor = json.loads(out.stdout)
-    return floor["steps_per_s"], sum(floor["cpu_s"].values()) / steps * 1e6
+    return floor["steps_per_s"], {p: cpu / steps * 1e6 for p, cpu in floor["cpu_s"].items()}
 
 
 @bench
@@ -40,7 +46,10 @@ def features(args) -> dict:
     time and in the CPU time of all the run's processes (``*_cpu_*``; what one process per node on two cores is
     bound by): a feature's share is what leaving it out saves (``*_share_<feature>``), the gap is what the floor
     does not spend (``*_gap_to_floor``), and ``*_unnamed`` what the named parts leave of the gap, all medians over
-    the rounds. Then, free of the graph's noise, the CPU of what cannot be left out (``step_*_us``, ``watch_*``)."""
+    the rounds. One process per node, the CPU gap by process: what each of the graph's processes spends a step
+    beyond the floor's in its place (``processes_cpu_over_floor_<process>_us``; the supervisor's against the
+    floor's recorder). Then, free of the graph's noise, the CPU of what cannot be left out (``step_*_us``,
+    ``watch_*``), and of the work that one process per node moves out of the simulator's process (``work_*``)."""
     others = [*FEATURES, "floor"]
     rounds: dict[str, list[float]] = {}
 
@@ -55,7 +64,8 @@ def features(args) -> dict:
             for other in others[r % len(others):] + others[:r % len(others)]:
                 pair = (None, other) if r % 2 == 0 else (other, None)
                 runs = {v: run(mode, v) for v in pair}
-                (rate, cpu), (other_rate, other_cpu) = runs[None], runs[other]
+                (rate, by_process), (other_rate, other_by_process) = runs[None], runs[other]
+                cpu, other_cpu = sum(by_process.values()), sum(other_by_process.values())
                 note(f"{mode}_steps_per_s", rate)
                 note(f"{mode}_cpu_us_per_step", cpu)
                 for kind, full, without in (("", 1 / rate, 1 / other_rate), ("_cpu", cpu, other_cpu)):
@@ -63,6 +73,10 @@ def features(args) -> dict:
                 if other == "floor":
                     note(f"{mode}_vs_floor", rate / other_rate)
                     note(f"{mode}_floor_cpu_us_per_step", other_cpu)
+                    if mode == "processes":
+                        for process, us in by_process.items():
+                            note(f"processes_cpu_over_floor_{process}_us",
+                                 us - other_by_process[FLOOR_PROCESS.get(process, process)])
             for kind, share in shares.items():
                 gap = share.pop("floor")
                 note(f"{mode}{kind}_gap_to_floor", gap)
@@ -72,6 +86,7 @@ def features(args) -> dict:
     out = {"steps": args.graph_steps, "rounds": args.graph_rounds}
     out.update({key: spread(values) for key, values in rounds.items()})
     out.update(step_cpu(args.repeats))
+    out.update(work_by_node(args.steps))
     out["target"] = ">= 0.95 of the floor in both modes; each feature's share of the step named"
     return out
 
@@ -159,3 +174,83 @@ def watching_cpu(node, cfg, repeats: int) -> dict:
         foreign = timed(lambda: watch.note(node), repeats * 20)
     return {"watch_node_graph_us_per_s": (3 * look + reported) * 1e6,      # (four looks a second, one reports)
             "watch_foreign_us_per_s": foreign * 1e6 / 2.0}
+
+
+def work_by_node(steps: int) -> dict:
+    """The batch runner's work of a step, CPU us in this process, by the node that does it in the graph
+    (``work_<node>_us``: hk_sim the physics and the referee, hk_pre and hk_post the framework's division and
+    multiplication, hk_h1 the controller's step, hk_h2 the goal controller's decision). In the floor graph all of
+    it runs in the simulator's process; one process per node runs each part in a process of its own, woken once a
+    step, where it finds its caches taken by the others: ``work_h1_woken_us`` is H1's step so, in a process that a
+    second one wakes through a pipe after each physics step, beside the same steps in a loop
+    (``work_h1_loop_us``): what a process of its own costs the same work, with no ROS in between."""
+    from hk_bringup.batch import Run
+    from hk_bringup.params import load_experiment
+    run = Run(load_experiment(ROOT / "config" / "paper.yaml"))
+    spent: dict[str, int] = {}
+
+    def counted(node: str, fn):
+        def call(*args):
+            t = time.thread_time_ns()
+            try:
+                return fn(*args)
+            finally:
+                spent[node] = spent.get(node, 0) + time.thread_time_ns() - t
+        return call
+    controller, prepost = run.framework.controller, run.framework.prepost
+    for node, owner, name in (("hk_sim", run.sim, "step"), ("hk_sim", run.referee, "follow"),
+                              ("hk_h2", run.h2, "step"), ("hk_pre", prepost, "pre"), ("hk_post", prepost, "post"),
+                              ("hk_h1", controller, "step"), ("hk_h1", controller, "step_no_learning")):
+        setattr(owner, name, counted(node, getattr(owner, name)))
+    try:
+        for _ in range(steps):
+            run.step()
+    finally:
+        run.close()
+    out = {f"work_{node}_us": ns / steps / 1e3 for node, ns in spent.items()}
+    out.update(h1_woken(steps))
+    return out
+
+
+# A process of its own for H1's step: a byte on stdin wakes it for one step; at the end, the CPU it spent a step.
+WOKEN_H1 = """
+import sys, time
+import numpy as np
+from hk_bringup.batch import make_framework
+from hk_bringup.params import load_experiment
+h1 = make_framework(load_experiment(sys.argv[1])).controller
+x, spent, n = np.full(h1.sensors, 0.3), 0, 0
+while sys.stdin.buffer.read(1) == b"s":
+    t = time.thread_time_ns()
+    h1.step(x + n * 1e-4)
+    spent, n = spent + time.thread_time_ns() - t, n + 1
+    sys.stdout.buffer.write(b"k"); sys.stdout.flush()
+print(spent / n / 1e3, flush=True)
+"""
+
+
+def h1_woken(steps: int) -> dict:
+    """H1's step in a loop and in a process of its own woken after each physics step (see work_by_node), CPU us."""
+    from hk_bringup.batch import make_framework
+    from hk_bringup.params import load_experiment
+    from hk_sim.world import Simulator
+    cfg = load_experiment(ROOT / "config" / "paper.yaml")
+    h1 = make_framework(cfg).controller
+    x = np.full(h1.sensors, 0.3)
+    t = time.thread_time_ns()
+    for n in range(steps):
+        h1.step(x + n * 1e-4)
+    loop = (time.thread_time_ns() - t) / steps / 1e3
+    child = subprocess.Popen([sys.executable, "-c", WOKEN_H1, str(ROOT / "config" / "paper.yaml")],
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    with Simulator(cfg.sim, cfg.task.goal_points) as sim:
+        sim.reset(1)
+        for _ in range(steps):
+            sim.step([0.5, 0.4, 0.5, 0.4])
+            child.stdin.write(b"s")
+            child.stdin.flush()
+            child.stdout.read(1)
+    child.stdin.close()
+    woken = float(child.stdout.read())
+    child.wait()
+    return {"work_h1_loop_us": loop, "work_h1_woken_us": woken}
