@@ -37,7 +37,10 @@ HEADLINES = {
         ("processes_share_views", "share of their step: the views"), ("processes_share_partition", "the partition"),
         ("processes_share_parameter_events", "/parameter_events"), ("processes_unnamed", "unnamed"),
         ("processes_cpu_gap_to_floor", "share of their CPU a step the floor does not spend"),
-        ("processes_cpu_share_views", "the views' share of that CPU")]),
+        ("processes_cpu_share_views", "the views' share of that CPU"),
+        ("processes_cpu_over_floor_supervisor_us", "CPU a step beyond the floor's process, us: the supervisor"),
+        ("processes_cpu_over_floor_hk_h1_us", "H1"), ("work_hk_h1_us", "H1's part of the batch runner's step, us"),
+        ("work_h1_loop_us", "H1's step in a loop"), ("work_h1_woken_us", "woken once a step in a process of its own")]),
     "viewer": ("the live Foxglove view against the graph without it", [
         ("processes_with_client_vs_without", "one process per node, a client on every channel"),
         ("composed_with_client_vs_without", "composed")]),
