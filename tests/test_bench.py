@@ -49,3 +49,14 @@ def test_a_table_is_made_from_the_files_it_is_given(tmp_path):
     page = tables_in(f"intro\n{README_START}\nstale table\n{README_END}\nrest", tmp_path, readme=True)
     assert "control steps/s 1,250; env / batch 0.981 | within 10 % | 2026-12-22, abc, 2 cores, load 0.5 |" in page
     assert "stale" not in page and page.endswith("rest") and "Not measured into docs/bench/ yet: graph" in page
+
+
+def test_the_work_by_node_is_the_batch_runners_step_by_part():
+    from benchmarks.features import work_by_node
+    figures = work_by_node(40)
+    parts = {f"work_{n}_us" for n in ("hk_sim", "hk_h2", "hk_pre", "hk_h1", "hk_post")}
+    assert parts | {"work_h1_loop_us", "work_h1_woken_us"} == set(figures)
+    assert all(figures[k] > 0 for k in figures)
+    # The physics is the step's dearest part; H1 its dearest node.
+    assert figures["work_hk_sim_us"] > figures["work_hk_h1_us"] > max(figures["work_hk_pre_us"],
+                                                                         figures["work_hk_post_us"])
