@@ -55,7 +55,7 @@ def test_the_work_by_node_is_the_batch_runners_step_by_part():
     from benchmarks.features import work_by_node
     figures = work_by_node(40)
     parts = {f"work_{n}_us" for n in ("hk_sim", "hk_h2", "hk_pre", "hk_h1", "hk_post")}
-    assert parts | {"work_h1_loop_us", "work_h1_woken_us"} == set(figures)
+    assert parts | {"work_h1_loop_us", "work_h1_woken_us", "work_h1_woken_vs_loop"} == set(figures)
     assert all(figures[k] > 0 for k in figures)
     # The physics is the step's dearest part; H1 its dearest node.
     assert figures["work_hk_sim_us"] > figures["work_hk_h1_us"] > max(figures["work_hk_pre_us"],

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import json
+import statistics
+import struct
 import subprocess
 import sys
 import tempfile
@@ -212,45 +214,57 @@ def work_by_node(steps: int) -> dict:
     return out
 
 
-# A process of its own for H1's step: a byte on stdin wakes it for one step; at the end, the CPU it spent a step.
-WOKEN_H1 = """
-import sys, time
-import numpy as np
-from hk_bringup.batch import make_framework
-from hk_bringup.params import load_experiment
-h1 = make_framework(load_experiment(sys.argv[1])).controller
-x, spent, n = np.full(h1.sensors, 0.3), 0, 0
-while sys.stdin.buffer.read(1) == b"s":
-    t = time.thread_time_ns()
-    h1.step(x + n * 1e-4)
-    spent, n = spent + time.thread_time_ns() - t, n + 1
-    sys.stdout.buffer.write(b"k"); sys.stdout.flush()
-print(spent / n / 1e3, flush=True)
-"""
-
-
-def h1_woken(steps: int) -> dict:
-    """H1's step in a loop and in a process of its own woken after each physics step (see work_by_node), CPU us."""
+def paper_h1():
+    """H1 as the paper's run makes it, and the sensors it is stepped with here."""
     from hk_bringup.batch import make_framework
     from hk_bringup.params import load_experiment
-    from hk_sim.world import Simulator
-    cfg = load_experiment(ROOT / "config" / "paper.yaml")
-    h1 = make_framework(cfg).controller
-    x = np.full(h1.sensors, 0.3)
-    t = time.thread_time_ns()
-    for n in range(steps):
+    h1 = make_framework(load_experiment(ROOT / "config" / "paper.yaml")).controller
+    return h1, np.full(h1.sensors, 0.3)
+
+
+def woken_h1() -> None:
+    """The process of its own for H1's step (h1_woken): a byte on stdin wakes it for one step, and it answers with
+    the CPU ns the step took, until stdin ends."""
+    h1, x = paper_h1()
+    n = 0
+    while sys.stdin.buffer.read(1) == b"s":
+        t = time.thread_time_ns()
         h1.step(x + n * 1e-4)
-    loop = (time.thread_time_ns() - t) / steps / 1e3
-    child = subprocess.Popen([sys.executable, "-c", WOKEN_H1, str(ROOT / "config" / "paper.yaml")],
+        sys.stdout.buffer.write(struct.pack("<q", time.thread_time_ns() - t))
+        sys.stdout.flush()
+        n += 1
+
+
+def h1_woken(steps: int, blocks: int = 10) -> dict:
+    """H1's step in a loop and in a process of its own woken after each physics step (see work_by_node), CPU us:
+    the two in turn, ``blocks`` blocks of each, since this machine's speed drifts between one minute and the next;
+    medians over the blocks, and the median of the blocks' ratios."""
+    from hk_bringup.params import load_experiment
+    from hk_sim.world import Simulator
+    h1, x = paper_h1()
+    cfg = load_experiment(ROOT / "config" / "paper.yaml")
+    child = subprocess.Popen([sys.executable, "-c", "import sys; sys.path.insert(0, sys.argv[1]); "
+                              "from benchmarks.features import woken_h1; woken_h1()", str(ROOT / "scripts")],
                              stdin=subprocess.PIPE, stdout=subprocess.PIPE)
-    with Simulator(cfg.sim, cfg.task.goal_points) as sim:
-        sim.reset(1)
-        for _ in range(steps):
-            sim.step([0.5, 0.4, 0.5, 0.4])
-            child.stdin.write(b"s")
-            child.stdin.flush()
-            child.stdout.read(1)
-    child.stdin.close()
-    woken = float(child.stdout.read())
-    child.wait()
-    return {"work_h1_loop_us": loop, "work_h1_woken_us": woken}
+    per_block = max(1, steps // blocks)
+    loops, wokens = [], []
+    try:
+        with Simulator(cfg.sim, cfg.task.goal_points) as sim:
+            sim.reset(1)
+            for _ in range(blocks):
+                t = time.thread_time_ns()
+                for n in range(per_block):
+                    h1.step(x + n * 1e-4)
+                loops.append((time.thread_time_ns() - t) / per_block / 1e3)
+                spent = 0
+                for _ in range(per_block):
+                    sim.step([0.5, 0.4, 0.5, 0.4])
+                    child.stdin.write(b"s")
+                    child.stdin.flush()
+                    spent += struct.unpack("<q", child.stdout.read(8))[0]
+                wokens.append(spent / per_block / 1e3)
+    finally:
+        child.stdin.close()
+        child.wait()
+    return {"work_h1_loop_us": statistics.median(loops), "work_h1_woken_us": statistics.median(wokens),
+            "work_h1_woken_vs_loop": statistics.median(w / lo for w, lo in zip(wokens, loops))}
