@@ -1,6 +1,7 @@
 """The robot bridge against a robot of the test's own (plain rclpy, standard messages only), in one process: what it
 publishes to the graph and sends to the robot, and the safety a real robot needs: the watchdog, the e-stop, stale
-inputs, a clock that jumps back, bad input that never reaches H1, the stop at the end."""
+inputs, a clock that jumps back, bad input that never reaches H1, the stop at the end; a motor over several
+wheels; the lifecycle of a managed node."""
 import math
 import os
 import time
@@ -10,6 +11,7 @@ import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
@@ -57,18 +59,20 @@ class FakeRobot(Node):
 
 
 class Chain(Node):
-    """The graph's side: answers each step's x^R with a motor command of 0.5 on every motor, while ``answer``."""
+    """The graph's side: answers each step's x^R with a motor command of 0.5 on every motor (or ``command``), while
+    ``answer``."""
 
     def __init__(self, context):
         super().__init__("chain", context=context)
-        self.x, self.answer = {}, True
+        self.x, self.answer, self.command = {}, True, None
         self.out = self.create_publisher(Float64MultiArray, "motor_commands", RELIABLE)
         self.create_subscription(Float64MultiArray, "wheel_velocities", self.on_x, RELIABLE)
 
     def on_x(self, msg):
         self.x[int(msg.data[0])] = list(msg.data[1:])
         if self.answer:
-            self.out.publish(Float64MultiArray(data=[msg.data[0], 0.5, 0.5, 0.5, 0.5]))
+            command = self.command or [0.5] * (len(msg.data) - 1)
+            self.out.publish(Float64MultiArray(data=[msg.data[0], *command]))
 
 
 @pytest.fixture
@@ -108,6 +112,8 @@ def world(tmp_path):
 
 def start(bridge, spin, seconds=0.6):
     spin(0.3)                                   # matched, the robot's first messages in
+    assert bridge.trigger_configure() == TransitionCallbackReturn.SUCCESS       # as the supervisor does it
+    assert bridge.trigger_activate() == TransitionCallbackReturn.SUCCESS
     assert bridge.on_start(Trigger.Request(), Trigger.Response()).success
     spin(seconds)
 
@@ -207,3 +213,77 @@ def test_the_bridge_refuses_a_defect_of_the_robots_physics_before_it_starts(worl
     bridge, robot, chain, spin = world
     with pytest.raises(SystemExit, match="'defect' = 'heavy_chassis' is not in what the bridge forwards"):
         bridge(defect="heavy_chassis")
+
+
+def test_a_motor_over_several_wheels_drives_each_at_its_rate_and_reads_their_mean(world):
+    bridge, robot, chain, spin = world
+    node = bridge(motors=["l", "r"], joint_motors=["l", "r", "l", "r"])       # fl, fr, rl, rr: a skid-steer
+    chain.command = [0.2, 0.6]
+    start(node, spin, 1.0)
+    assert chain.x[2] == pytest.approx([(0.1 + 0.3) / 2, (0.2 + 0.4) / 2])     # each side's mean, over 10 rad/s
+    # each side's wheels at its motor's rate, in the controller's order (fl, rl, fr, rr)
+    assert robot.commands[-1][1] == pytest.approx([2.0, 2.0, 6.0, 6.0])
+    node.close()
+
+
+def test_a_managed_bridge_forwards_commands_only_while_active(world):
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState, GetState
+    bridge, robot, chain, spin = world
+    node = bridge()
+    spin(0.3)
+    assert node.on_start(Trigger.Request(), Trigger.Response()).success       # started, but unconfigured
+    spin(0.6)
+    assert len(chain.x) >= 3 and not [c for _, c in robot.commands if any(c)]    # steps run, the wheels do not
+    # The standard lifecycle services, as `ros2 lifecycle set` and a lifecycle manager call them.
+    change = chain.create_client(ChangeState, "/hk_sim/change_state")
+    state = chain.create_client(GetState, "/hk_sim/get_state")
+
+    def call(client, request):
+        future = client.call_async(request)
+        end = time.monotonic() + 5
+        while not future.done() and time.monotonic() < end:
+            spin(0.02)
+        return future.result()
+    for transition in (Transition.TRANSITION_CONFIGURE, Transition.TRANSITION_ACTIVATE):
+        assert call(change, ChangeState.Request(transition=Transition(id=transition))).success
+    assert call(state, GetState.Request()).current_state.label == "active"
+    spin(0.6)
+    assert robot.commands[-1][1] == [5.0] * 4
+    assert call(change, ChangeState.Request(transition=Transition(id=Transition.TRANSITION_DEACTIVATE))).success
+    held = time.monotonic()
+    spin(0.6)                                                   # the chain still commands 0.5: held at zero
+    after = [c for t, c in robot.commands if t > held]
+    assert robot.commands[-1][1] == [0.0] * 4 and all(c == [0.0] * 4 for c in after)
+    assert "deactivated" in node.stopped_for
+    assert call(change, ChangeState.Request(transition=Transition(id=Transition.TRANSITION_ACTIVATE))).success
+    spin(0.6)
+    assert robot.commands[-1][1] == [5.0] * 4                  # activated again: it resumes
+    node.close()
+
+
+def test_the_watchdog_follows_watchdog_s_changed_at_run_time(world):
+    bridge, robot, chain, spin = world
+    node = bridge()
+    start(node, spin)
+    assert node.set_parameters([Parameter("watchdog_s", value=1.5)])[0].successful
+    chain.answer = False
+    spin(WATCHDOG_S + 0.5)                                     # past the old 0.3 s: still driving
+    assert robot.commands[-1][1] == [5.0] * 4 and not node.stopped_for
+    spin(1.2)
+    assert robot.commands[-1][1] == [0.0] * 4 and "watchdog_s 1.5" in node.stopped_for
+    assert node.set_parameters([Parameter("watchdog_s", value=0.06)])[0].successful
+    assert node.watchdog_timer.timer_period_ns == 20_000_000   # it looks three times a watchdog period
+    node.close()
+
+
+def test_poses_that_all_come_in_the_wrong_frame_are_named_as_the_reason_the_run_cannot_start(world):
+    bridge, robot, chain, spin = world
+    node = bridge(pose_frame="map", start_timeout_s=0.4)         # the fake robot's odometry is in 'odom'
+    spin(0.3)
+    assert node.on_start(Trigger.Request(), Trigger.Response()).success
+    with pytest.raises(SystemExit) as err:
+        spin(1.0)
+    said = str(err.value)
+    assert "/odom: " in said and "message(s) came and were refused (the last: a pose in frame 'odom', not 'map')" \
+        in said and "is it up" not in said and "/joint_states" not in said

@@ -19,15 +19,16 @@ class ConfigError(ValueError):
 
 
 def param(default, description: str, *, lo=None, hi=None, lo_open: bool = False, choices=None,
-          length: int | None = None, multiple_of: int | None = None, read_only: bool = False):
+          length: int | None = None, multiple_of: int | None = None, read_only: bool = False, repeats: bool = False):
     """Declare one configuration field.
 
     lo/hi bound a number (or every entry of a number list); lo_open makes the lower bound strict. choices restricts
     a string. length fixes the length of a list, multiple_of requires its length to be a multiple of a number.
-    read_only: set at start only (a node refuses a run-time change).
+    read_only: set at start only (a node refuses a run-time change). repeats: a list of names that may name one
+    entry more than once (a name per item of another list); a list of names is of distinct names otherwise.
     """
     meta = dict(description=description, lo=lo, hi=hi, lo_open=lo_open, choices=choices, length=length,
-                multiple_of=multiple_of, read_only=read_only)
+                multiple_of=multiple_of, read_only=read_only, repeats=repeats)
     return dataclasses.field(default=default, metadata=meta)
 
 
@@ -45,6 +46,7 @@ class FieldSpec:
     multiple_of: int | None
     elem: type = float
     read_only: bool = False
+    repeats: bool = False
 
     def describe_range(self) -> str:
         parts = []
@@ -72,7 +74,7 @@ def specs(cls) -> list[FieldSpec]:
         m = f.metadata
         out.append(FieldSpec(f.name, kind, f.default, m.get("description", ""), m.get("lo"), m.get("hi"),
                              m.get("lo_open", False), m.get("choices"), m.get("length"), m.get("multiple_of"),
-                             elem, m.get("read_only", False)))
+                             elem, m.get("read_only", False), m.get("repeats", False)))
     return out
 
 
@@ -121,7 +123,7 @@ def coerce(spec: FieldSpec, value, where: str = "config", strict: bool = False):
     if spec.elem is str:
         if any(not isinstance(v, str) or not v for v in items):
             raise wrong("a list of non-empty names")
-        if len(set(items)) != len(items):
+        if len(set(items)) != len(items) and not spec.repeats:
             raise ConfigError(f"{where}: '{spec.name}' must not name one entry twice, got {items}")
     elif spec.elem is int:
         if any(isinstance(v, bool) or not isinstance(v, int) for v in items):

@@ -24,17 +24,26 @@ class BadInput(ValueError):
 
 
 class Wheels:
-    """The wheel joints of the robot, in the motors' order, with their signs and the rate a command of 1 means."""
+    """The wheel joints of the robot with their signs, the motor that drives each (a motor may drive several: a
+    skid-steer's side), and the rate a command of 1 means."""
 
-    def __init__(self, joints, signs, max_rate: float, ignored=()):
+    def __init__(self, joints, signs, max_rate: float, ignored=(), motor_of=None):
         self.joints = tuple(joints)
         self.signs = np.asarray(signs if len(signs) else [1.0] * len(self.joints), dtype=float)
         self.max_rate = float(max_rate)
-        self.index = {name: i for i, name in enumerate(self.joints)}
+        self.motor_of = np.arange(len(self.joints)) if motor_of is None else np.asarray(motor_of, dtype=int)
+        self.per_motor = np.bincount(self.motor_of)           # joints per motor
         self.known = set(self.joints) | set(ignored)
 
+    @classmethod
+    def of(cls, p) -> "Wheels":
+        """The wheels that BridgeParams ``p`` describe."""
+        motor_of = [p.motors.index(m) for m in p.joint_motors] if p.joint_motors else None
+        return cls(p.joints, p.signs, p.max_wheel_rate, p.ignored_joints, motor_of)
+
     def reading(self, names, velocities) -> np.ndarray:
-        """x^R per motor from a JointState's names and velocities (any order, other joints ignored if declared)."""
+        """x^R per motor from a JointState's names and velocities (any order, other joints ignored if declared):
+        the mean of its joints' rates."""
         if len(names) != len(velocities):
             raise BadInput(f"{len(names)} joint names but {len(velocities)} velocities")
         unknown = sorted(set(names) - self.known)
@@ -48,11 +57,11 @@ class Wheels:
         out = np.array([rate[j] for j in self.joints], dtype=float)
         if not np.all(np.isfinite(out)):
             raise BadInput(f"a velocity that is not a number: {dict(zip(self.joints, out.tolist()))}")
-        return self.signs * out / self.max_rate
+        return np.bincount(self.motor_of, self.signs * out) / self.per_motor / self.max_rate
 
     def rates(self, command) -> np.ndarray:
-        """The wheel rates in rad/s, per joint in the motors' order, that motor commands ``command`` ask for."""
-        return self.signs * np.asarray(command, dtype=float) * self.max_rate
+        """The wheel rates in rad/s, per joint in ``joints``' order, that motor commands ``command`` ask for."""
+        return self.signs * np.asarray(command, dtype=float)[self.motor_of] * self.max_rate
 
 
 def bridge_fault(cfg) -> Fault:
@@ -92,14 +101,14 @@ class Limiter:
 
 
 def forward_values(rates, joints, order) -> list[float]:
-    """A forward_command_controller's data: the rates of ``joints`` (motor order) in the controller's ``order``."""
+    """A forward_command_controller's data: the rates of ``joints`` in the controller's ``order``."""
     by_joint = dict(zip(joints, rates))
     return [float(by_joint[j]) for j in order]
 
 
 def twist(rates, motors, radius: float, separation: float) -> tuple[float, float]:
-    """(linear x in m/s, angular z in rad/s) of a differential drive whose left wheels (motor names ending in l) and
-    right wheels turn at ``rates`` (rad/s): each side at the mean of its wheels."""
+    """(linear x in m/s, angular z in rad/s) of a differential drive whose wheels turn at ``rates`` (rad/s), each
+    driven by the motor of ``motors`` (names ending in l or r: the side): each side at the mean of its wheels."""
     left = np.mean([r for r, m in zip(rates, motors) if m.endswith("l")])
     right = np.mean([r for r, m in zip(rates, motors) if m.endswith("r")])
     return float(radius * (left + right) / 2), float(radius * (right - left) / separation)

@@ -2,15 +2,16 @@
 Imports no rclpy: the parameters-file loader checks a file's keys against these same declarations.
 
 The bridge takes the simulator's place (node hk_sim), so it also reads the simulator's section for what is not the
-body's: the control period (physics_dt * substeps), the arena, the defect's time and motor; the `robot` key there
-names the motor layout (nimm4: fl, fr, rl, rr; nimm2: l, r), which sizes every per-motor topic.
+body's (BridgeParams.SIM_KEYS): the control period (physics_dt * substeps), the arena, the defect; the `robot`
+key there names the motor layout (nimm4: fl, fr, rl, rr; nimm2: l, r), which sizes every per-motor topic.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from hk_common.config import ConfigError, param
-from hk_sim.config import SimNodeParams
+from hk_sim.config import SteppingParams
 
 COMMAND_INTERFACES = ("forward", "cmd_vel", "joint_state")
 POSE_SOURCES = ("odometry", "pose_stamped")
@@ -18,12 +19,20 @@ QOS_PROFILES = ("reliable", "sensor_data")
 
 
 @dataclass(frozen=True)
-class BridgeParams(SimNodeParams):
-    """The bridge's own parameters (beside SimNodeParams, whose realtime_factor and gui a robot ignores: it keeps
-    its own pace)."""
-    joints: tuple[str, ...] = param((), "the robot's wheel joints, one per motor, in the motors' order (their order "
-                                    "on joint_states does not matter)", read_only=True)
-    signs: tuple[float, ...] = param((), "per motor: 1.0, or -1.0 for a joint that turns backwards when the robot "
+class BridgeParams(SteppingParams):
+    """The bridge's own parameters (no real-time factor: a robot keeps its own pace)."""
+    # What the bridge reads of the simulator's section: the rest of it (the body, its physics, the obstacles) is
+    # the robot's own, and a run on a robot records only these beside the bridge's own (hk_bringup.params).
+    SIM_KEYS: ClassVar[tuple[str, ...]] = ("robot", "physics_dt", "substeps", "arena_size", "defect",
+                                           "defect_time", "defect_motor", "defect_strength")
+    joints: tuple[str, ...] = param((), "the robot's wheel joints: one per motor in the motors' order, or with "
+                                    "joint_motors any number (their order on joint_states does not matter)",
+                                    read_only=True)
+    joint_motors: tuple[str, ...] = param((), "per joint: the motor that drives it, for a motor over several wheels "
+                                          "(a skid-steer's side, a belt): each gets the motor's rate, and the "
+                                          "motor's reading is their mean (empty: one joint per motor)",
+                                          read_only=True, repeats=True)
+    signs: tuple[float, ...] = param((), "per joint: 1.0, or -1.0 for a joint that turns backwards when the robot "
                                      "drives forwards (empty: all 1.0)", read_only=True)
     ignored_joints: tuple[str, ...] = param((), "other joints the robot's joint_states may carry (casters, arms); "
                                             "a joint named neither here nor in joints is refused", read_only=True)
@@ -47,12 +56,12 @@ class BridgeParams(SimNodeParams):
                              "(motion capture; velocities from successive poses)", choices=POSE_SOURCES,
                              read_only=True)
     pose_topic: str = param("/odom", "the topic of the robot's pose", read_only=True)
-    pose_frame: str = param("odom", "the frame the pose must be in: the arena's, where the goals lie",
-                            read_only=True)
+    pose_frame: str = param("odom", "the frame the pose must be in (default odom): the arena's, where the goals "
+                            "lie; a pose in another frame is refused", read_only=True)
     sensor_qos: str = param("reliable", "how the robot publishes joint states and poses: reliable, or "
                             "sensor_data (best effort, keep last 5)", choices=QOS_PROFILES, read_only=True)
-    watchdog_s: float = param(0.3, "zero wheel rates after this many wall-clock seconds without a motor command",
-                              lo=0.0, hi=60.0, lo_open=True)
+    watchdog_s: float = param(0.3, "zero wheel rates after this many wall-clock seconds without a motor command "
+                              "(a change at run time takes effect at once)", lo=0.0, hi=60.0, lo_open=True)
     max_wheel_accel: float = param(200.0, "the wheel rates change by at most this many rad/s per s", lo=0.0,
                                    hi=1e6, lo_open=True)
     stale_s: float = param(1.0, "no joint state or pose for this many wall-clock seconds stops the robot and ends "
@@ -64,9 +73,16 @@ class BridgeParams(SimNodeParams):
 
     def validate(self) -> None:
         n = len(self.motors)
-        if n and len(self.joints) != n:
+        if self.joint_motors:
+            if len(self.joint_motors) != len(self.joints):
+                raise ConfigError(f"'joint_motors' must name one motor per joint ({len(self.joints)}), got "
+                                  f"{list(self.joint_motors)}")
+            if n and set(self.joint_motors) != set(self.motors):
+                raise ConfigError(f"'joint_motors' must name each motor ({', '.join(self.motors)}) and no other, "
+                                  f"got {list(self.joint_motors)}")
+        elif n and len(self.joints) != n:
             raise ConfigError(f"'joints' must name one joint per motor ({n}: {', '.join(self.motors)}), got "
-                              f"{list(self.joints)}")
+                              f"{list(self.joints)}; a motor over several wheels: joint_motors")
         if self.signs and len(self.signs) != len(self.joints):
             raise ConfigError(f"'signs' must have one entry per joint ({len(self.joints)}), got {list(self.signs)}")
         if any(s not in (1.0, -1.0) for s in self.signs):

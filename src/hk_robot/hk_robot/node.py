@@ -9,16 +9,21 @@ use_sim_time). Nothing waits in lock-step: a step whose command comes late is co
 one. Safety first: zero wheel rates when no command has come for ``watchdog_s`` of wall-clock time, while the
 e-stop topic says true, and when the run ends or the node stops; rates and accelerations limited; joint states or
 poses older than ``stale_s`` stop the robot and end the run naming the topic; a clock that jumps back ends the run.
+
+A managed (lifecycle) node, as ROS 2 software that drives hardware is: it comes up unconfigured, and forwards the
+graph's commands only while active; deactivating it commands zero and holds it. The supervisor configures and
+activates it before the start and deactivates it at the end; a lifecycle manager (Nav2's, a robot's bring-up) or
+`ros2 lifecycle set /hk/hk_sim activate` drives the same transitions.
 """
 from __future__ import annotations
 
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.duration import Duration
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.lifecycle import LifecycleNodeMixin, TransitionCallbackReturn
+from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Bool, Float64MultiArray
+from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from hk_common.config import ConfigError
@@ -27,36 +32,27 @@ from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
 from hk_sim.config import SimConfig
 
-from .bridge import (
-    BadInput,
-    Limiter,
-    PoseDifferencer,
-    Wheels,
-    bridge_fault,
-    forward_values,
-    pose_from_odometry,
-    twist,
-    with_gains,
-)
+from .bridge import BadInput, Limiter, PoseDifferencer, Wheels, bridge_fault, pose_from_odometry, with_gains
+from .command import RELIABLE, CommandSender
 from .config import BridgeParams
 
-RELIABLE = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST, depth=10)
+INACTIVE = "the node is not active (lifecycle)"
 
 
-class RobotBridge(HkNode):
+class RobotBridge(LifecycleNodeMixin, HkNode):
     def __init__(self, **kwargs):
-        super().__init__("hk_sim", SimConfig, BridgeParams, task=True, fixed=("physics_dt", "substeps"), **kwargs)
+        HkNode.__init__(self, "hk_sim", SimConfig, BridgeParams, task=True, fixed=("physics_dt", "substeps"),
+                        **kwargs)
+        LifecycleNodeMixin.__init__(self)
         p = self.params
         try:
             if p.stepping != "realtime":
                 raise ConfigError("a robot keeps its own time: run the graph with 'stepping: realtime'")
-            if len(p.joints) != len(p.motors):
-                raise ConfigError(f"'joints' must name one joint per motor {list(p.motors)}, got {list(p.joints)}")
             self.task.check_inside(self.config.arena_size / 2)
             self.fault = bridge_fault(self.config)
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
-        self.wheels = Wheels(p.joints, p.signs, p.max_wheel_rate, p.ignored_joints)
+        self.wheels = Wheels.of(p)
         self.limiter = Limiter(len(p.joints), p.max_wheel_rate, p.max_wheel_accel)
         self.referee = GoalReferee(self.task, self.config.control_dt)
         self.pub_wheels, self.pub_pose, self.pub_task = (self.publisher(t) for t in ("wheel_velocities", "pose",
@@ -70,8 +66,7 @@ class RobotBridge(HkNode):
             self.differ = PoseDifferencer()
             self.create_subscription(PoseStamped, p.pose_topic, self.on_pose_stamped, sensor_qos)
         self.create_subscription(Bool, p.estop_topic, self.on_estop, RELIABLE)
-        kind = {"forward": Float64MultiArray, "cmd_vel": TwistStamped, "joint_state": JointState}[p.command_interface]
-        self.out = self.create_publisher(kind, p.command_topic, RELIABLE)
+        self.out = CommandSender(self, p)
         self.create_service(Trigger, "~/start", self.on_start)
         self.wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.reading = self.pose = None          # the newest of each, with the ROS time it came
@@ -81,9 +76,46 @@ class RobotBridge(HkNode):
         self.command_step, self.command_wall = -1, None
         self.sent_wall = None
         self.late = 0
-        self.stopped_for = ""                   # why the wheels are held at zero ("" while they are not)
+        self.refused: dict[str, tuple[int, str]] = {}     # topic -> (messages refused, the last reason)
+        self.active = False
+        self.stopped_for = INACTIVE             # why the wheels are held at zero ("" while they are not)
         self.timer = None
-        self.create_timer(min(p.watchdog_s / 3, 0.05), self.watchdog, clock=self.wall)
+        self.watchdog_timer = self.create_timer(self.watchdog_period(p.watchdog_s), self.watchdog, clock=self.wall)
+
+    @staticmethod
+    def watchdog_period(watchdog_s: float) -> float:
+        return min(watchdog_s / 3, 0.05)
+
+    # -- the lifecycle ----------------------------------------------------------------------------------------
+    def on_configure(self, state) -> TransitionCallbackReturn:
+        return TransitionCallbackReturn.SUCCESS         # (everything is made with the node: the graph waits for it)
+
+    def on_activate(self, state) -> TransitionCallbackReturn:
+        self.active = True
+        if not self.estop:
+            self.stopped_for = ""
+        self.get_logger().info("active: the graph's commands go to the robot")
+        return super().on_activate(state)
+
+    def on_deactivate(self, state) -> TransitionCallbackReturn:
+        self.active = False
+        self.send_zero("deactivated (lifecycle)")
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state) -> TransitionCallbackReturn:
+        self.send_zero(INACTIVE)
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state) -> TransitionCallbackReturn:
+        self.active = False
+        self.send_zero("shut down (lifecycle)")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_params(self, new_params, changes) -> None:
+        if "watchdog_s" in changes:         # the watchdog looks as often as its new period needs
+            self.destroy_timer(self.watchdog_timer)
+            self.watchdog_timer = self.create_timer(self.watchdog_period(changes["watchdog_s"]), self.watchdog,
+                                                    clock=self.wall)
 
     # -- the robot's side -----------------------------------------------------------------------------------
     def ros_now(self) -> float:
@@ -92,11 +124,16 @@ class RobotBridge(HkNode):
     def wall_now(self) -> float:
         return self.wall.now().nanoseconds * 1e-9
 
+    def refuse(self, topic: str, err: BadInput) -> None:
+        count, _ = self.refused.get(topic, (0, ""))
+        self.refused[topic] = (count + 1, str(err))
+        self.reject(f"{topic}: {err}")
+
     def on_joint_states(self, msg: JointState) -> None:
         try:
             self.reading = self.wheels.reading(list(msg.name), list(msg.velocity))
         except BadInput as err:
-            self.reject(f"{self.params.joint_states_topic}: {err}")
+            self.refuse(self.params.joint_states_topic, err)
             return
         self.reading_at = self.wall_now()
 
@@ -112,7 +149,7 @@ class RobotBridge(HkNode):
             self.pose = pose_from_odometry((pose.position.x, pose.position.y), (o.x, o.y, o.z, o.w),
                                            (twist_.linear.x, twist_.linear.y), (0.0, 0.0, twist_.angular.z))
         except BadInput as err:
-            self.reject(f"{self.params.pose_topic}: {err}")
+            self.refuse(self.params.pose_topic, err)
             return
         self.pose_at = self.wall_now()
 
@@ -123,7 +160,7 @@ class RobotBridge(HkNode):
             self.check_frame(msg.header.frame_id)
             self.pose = self.differ(stamp, (p.x, p.y), (o.x, o.y, o.z, o.w))
         except BadInput as err:
-            self.reject(f"{self.params.pose_topic}: {err}")
+            self.refuse(self.params.pose_topic, err)
             return
         self.pose_at = self.wall_now()
 
@@ -136,26 +173,12 @@ class RobotBridge(HkNode):
         if self.estop:
             self.send_zero("the emergency stop")
 
-    def send(self, rates) -> None:
-        p = self.params
-        if p.command_interface == "forward":
-            self.out.publish(Float64MultiArray(data=forward_values(rates, p.joints, p.command_joints or p.joints)))
-        elif p.command_interface == "joint_state":
-            order = p.command_joints or p.joints
-            msg = JointState(name=list(order), velocity=forward_values(rates, p.joints, order))
-            msg.header.stamp = self.get_clock().now().to_msg()
-            self.out.publish(msg)
-        else:
-            msg = TwistStamped()
-            msg.header.stamp = self.get_clock().now().to_msg()
-            msg.twist.linear.x, msg.twist.angular.z = twist(rates, p.motors, p.wheel_radius, p.wheel_separation)
-            self.out.publish(msg)
-
     def send_zero(self, why: str) -> None:
         if self.stopped_for != why:
             self.get_logger().warning(f"wheels stopped: {why}")
         self.stopped_for = why
-        self.send(self.limiter.stop())
+        self.limiter.stop()
+        self.out.zero()
 
     # -- the graph's side -----------------------------------------------------------------------------------
     def on_start(self, request, response):
@@ -166,6 +189,8 @@ class RobotBridge(HkNode):
         self.timer = self.create_timer(self.config.control_dt, self.on_tick)
         clock = "/clock" if self.get_parameter("use_sim_time").value else "the wall clock"
         self.get_logger().info(f"started: a control step every {self.config.control_dt:g} s of ROS time ({clock})")
+        if not self.active:
+            self.get_logger().warning(f"started while {INACTIVE}: the wheels stay at zero until it is activated")
         response.success, response.message = True, f"started, seed {self.params.seed}"
         return response
 
@@ -186,10 +211,7 @@ class RobotBridge(HkNode):
         if self.reading is None or self.pose is None:
             waited = self.wall_now() - self.started_at
             if waited > self.params.start_timeout_s:
-                missing = [t for t, v in ((self.params.joint_states_topic, self.reading),
-                                          (self.params.pose_topic, self.pose)) if v is None]
-                raise SystemExit(f"{self.get_fully_qualified_name()}: nothing from the robot on "
-                                 f"{' and '.join(missing)} within {self.params.start_timeout_s:g} s: is it up?")
+                raise SystemExit(self.nothing_usable())
             return                                   # step 0 waits for the robot's first reading and pose
         if self.step is None:
             self.step = 0
@@ -210,6 +232,16 @@ class RobotBridge(HkNode):
         self.referee.follow(k, self.pose.values()[:3])
         self.pub_task.send(k, self.referee.values())
 
+    def nothing_usable(self) -> str:
+        """Why the run cannot start: for each topic with no usable message, what came on it."""
+        missing = [t for t, v in ((self.params.joint_states_topic, self.reading), (self.params.pose_topic, self.pose))
+                   if v is None]
+        said = [f"{t}: {self.refused[t][0]} message(s) came and were refused (the last: {self.refused[t][1]})"
+                if t in self.refused else f"{t}: nothing came" for t in missing]
+        return (f"{self.get_fully_qualified_name()}: nothing usable from the robot within "
+                f"{self.params.start_timeout_s:g} s: {'; '.join(said)}"
+                + ("" if any(t in self.refused for t in missing) else ": is it up, on this ROS_DOMAIN_ID?"))
+
     def on_command(self, step: int, command) -> None:
         if self.step is None or step < self.command_step:
             self.reject(f"motor command for step {step} " + ("before the first step" if self.step is None else
@@ -217,13 +249,13 @@ class RobotBridge(HkNode):
             return
         self.command_step = step
         self.command_wall = self.wall_now()
-        if self.estop or (0 < self.params.max_steps <= self.step):
+        if self.estop or not self.active or (0 < self.params.max_steps <= self.step):
             return
         rates = self.wheels.rates(with_gains(command, self.fault.command_gain, self.defect(step)))
         dt = self.command_wall - self.sent_wall if self.sent_wall is not None else self.config.control_dt
         self.sent_wall = self.command_wall
         self.stopped_for = ""
-        self.send(self.limiter(rates, dt))
+        self.out.send(self.limiter(rates, dt))
 
     def watchdog(self) -> None:
         """On the wall clock, which runs on when the robot's clock or the graph stops: stale inputs end the run,
@@ -243,14 +275,15 @@ class RobotBridge(HkNode):
                            f"{self.params.watchdog_s:g})")
 
     def status_values(self) -> dict[str, str]:
-        return {"late_commands": str(self.late), "wheels_stopped": self.stopped_for}
+        return {"late_commands": str(self.late), "wheels_stopped": self.stopped_for,
+                "lifecycle": "active" if self.active else "inactive"}
 
     def on_task(self, new_task, changes) -> None:
         self.referee.configure(new_task)
 
     def close(self) -> None:
         self.send_zero("the node stops")
-        self.out.wait_for_all_acked(Duration(seconds=0.5))     # (the robot must get it before the node goes)
+        self.out.wait_acked(0.5)                # (the robot must get it before the node goes)
         self.get_logger().info(f"late commands held over: {self.late}")
         if self.step is not None:
             self.get_logger().info(f"at step {self.step}; goals reached: {self.referee.reached}")

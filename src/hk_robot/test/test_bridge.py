@@ -44,6 +44,14 @@ def test_a_bad_joint_state_is_refused_with_its_reason(names, velocities, reason)
     assert reason in str(err.value)
 
 
+def test_a_motor_over_several_joints_drives_them_alike_and_reads_their_mean():
+    wheels = Wheels(JOINTS, (1.0, -1.0, 1.0, -1.0), max_rate=10.0, motor_of=(0, 1, 0, 1))   # left, right sides
+    assert np.array_equal(wheels.reading(list(JOINTS), [1.0, -2.0, 3.0, -4.0]), [0.2, 0.3])
+    assert np.array_equal(wheels.rates([0.5, -1.0]), [5.0, 10.0, 5.0, 10.0])
+    p = params(motors=["l", "r"], joint_motors=["l", "r", "l", "r"])
+    assert Wheels.of(p).motor_of.tolist() == [0, 1, 0, 1]
+
+
 def test_a_command_is_a_wheel_rate_with_the_joints_sign_and_the_defect_inverts_one_motor():
     wheels = Wheels(JOINTS, (1.0, -1.0, 1.0, -1.0), max_rate=15.0)
     assert np.array_equal(wheels.rates([1.0, 1.0, -0.5, 0.0]), [15.0, -15.0, -7.5, -0.0])
@@ -111,6 +119,10 @@ def params(**values):
 
 @pytest.mark.parametrize("values, reason", [
     ({"joints": ["a", "b"]}, "'joints' must name one joint per motor (4: fl, fr, rl, rr)"),
+    ({"motors": ["l", "r"], "joint_motors": ["l", "r", "l"]}, "'joint_motors' must name one motor per joint (4)"),
+    ({"motors": ["l", "r"], "joint_motors": ["l", "l", "l", "l"]}, "'joint_motors' must name each motor (l, r)"),
+    ({"motors": ["l", "r"], "joint_motors": ["l", "r", "x", "r"]}, "'joint_motors' must name each motor (l, r)"),
+    ({"joints": ["a", "a", "b", "c"]}, "'joints' must not name one entry twice"),
     ({"signs": [1.0, -1.0]}, "'signs' must have one entry per joint (4)"),
     ({"signs": [1.0, 2.0, 1.0, 1.0]}, "'signs' must be 1.0 or -1.0 each"),
     ({"command_joints": ["fl_joint", "fr_joint", "rl_joint", "nope"]}, "'command_joints' must name the joints"),

@@ -150,11 +150,16 @@ def _rebuilt(values: dict) -> SimConfig:
 
 
 @dataclass(frozen=True)
-class SimNodeParams(NodeParams):
+class SteppingParams(NodeParams):
+    """What the node in the simulator's place has, whatever drives the body (the simulator, a robot's bridge)."""
+    max_steps: int = param(0, "stop stepping after this many control steps (0: never)", lo=0, read_only=True)
+
+
+@dataclass(frozen=True)
+class SimNodeParams(SteppingParams):
     """The simulator node's parameters beyond SimConfig."""
     realtime_factor: float = param(1.0, "real-time stepping: simulated seconds per wall-clock second", lo=1e-3,
                                    hi=1e6)
-    max_steps: int = param(0, "stop stepping after this many control steps (0: never)", lo=0, read_only=True)
     gui: bool = param(False, "open the pybullet window (needs a display)", read_only=True)
     standard_views: bool = param(True, "publish joint_states, odom, markers and robot_description beside the "
                                  "topic contract (hk_sim.views)", read_only=True)
