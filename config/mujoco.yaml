@@ -1,6 +1,6 @@
 # The paper's experiment, paradigm p, on the four-wheeled robot in MuJoCo (hk_mujoco) through the robot bridge
 # (hk_robot) in the simulator's place; the graph is config/mujoco_graph.yaml:
-#   .venv/bin/python scripts/run_graph.py --config config/mujoco.yaml --graph config/mujoco_graph.yaml
+#   .venv/bin/python scripts/run_graph.py --config config/mujoco.yaml --graph config/mujoco_graph.yaml --realtime
 # Under hk_sim: `robot` names the motor layout (nimm4: fl, fr, rl, rr), physics_dt * substeps the control period,
 # defect_time / defect_motor the defect, which the bridge applies to the command and the reading; the rest are the
 # bridge's parameters (docs/robots.md).

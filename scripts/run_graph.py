@@ -21,7 +21,7 @@ from pathlib import Path
 
 from hk_bringup.bag import BAG_FILE
 from hk_bringup.finishing import finish_interrupted
-from hk_bringup.graph import users_sections
+from hk_bringup.graph import steers_a_robot, users_sections
 from hk_bringup.manifest import ManifestError, check_manifest, project_version, sha256
 from hk_bringup.params import QUICK, load_experiment
 from hk_bringup.processes import MAX_DOMAIN_ID
@@ -53,6 +53,8 @@ def parse_args(argv=None):
     ap.add_argument("--quick", action="store_true", help="the quick schedule: the paper's phases, each much "
                     "shorter (H1 alone 20 s, learning to 60 s, tests of 60 s at 90 s and 160 s, the defect at 155 s): "
                     "220 simulated seconds that count goals in both tests")
+    ap.add_argument("--no-defect", action="store_true", help="no defect at all: the defective test runs on the body "
+                    "as it is (on a robot, its wheels wired as they are)")
     ap.add_argument("--steps", type=int, help="stop after this many control steps; one step is 0.1 s of simulated "
                     "time (default: the whole schedule, 19600 steps = 1960 s)")
     ap.add_argument("--composed", action="store_true", help="all nodes in one process on one executor")
@@ -198,12 +200,21 @@ def main(argv=None) -> int:
         cfg = load_experiment(args.config, swapped=users_sections(args.graph), paradigm=args.paradigm, **overrides)
         if args.quick:
             cfg = cfg.with_changes(**QUICK)
+        if args.no_defect:
+            cfg = cfg.with_changes(sim={"defect_time": -1.0})
         if args.steps is not None and args.steps < 1:
             raise ConfigError("--steps must be positive")
         if args.factor is not None and not args.realtime:
             raise ConfigError("--factor sets the pace of --realtime stepping; lock-step runs as fast as it can: "
                               "add --realtime, or leave --factor out")
         check_flags(args)
+        if steers_a_robot(args.graph):
+            for flag, given in (("--factor", args.factor is not None), ("--gui", args.gui)):
+                if given:
+                    raise ConfigError(f"{flag} is the simulator's, and {args.graph} steers a robot, which keeps its "
+                                      f"own pace and has no window (a simulated robot's speed is its own parameter, "
+                                      f"as real_time_factor of hk_mujoco.node in config/mujoco_graph.yaml): leave "
+                                      f"{flag} out")
         try:
             wait_for = tuple(parse_wait_for(w) for w in args.wait_for)
         except ValueError as err:
@@ -227,7 +238,12 @@ def main(argv=None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     say(f"paradigm {cfg.paradigm}, seed {cfg.seed}: {sup.steps} steps ({sup.steps * cfg.sim.control_dt:.0f} s "
-        f"simulated) -> {run_dir}")
+        f"{'on the robot' if sup.robot else 'simulated'}) -> {run_dir}")
+    if sup.robot and cfg.sim.defect_time >= 0:
+        motor = cfg.sim.defect_motor
+        say(f"on the robot: the defect {cfg.sim.defect!r} on motor {motor} ({cfg.motors[motor]}) from "
+            f"{cfg.sim.defect_time:g} s, for the defective test: the bridge applies it to that motor's command and "
+            f"reading (--no-defect leaves it out)")
     try:
         summary = sup.run()
     except GraphError as err:

@@ -60,6 +60,12 @@ def test_the_bridges_parameters_are_read_from_the_experiments_file_and_checked_b
     (tmp_path / "g.yaml").write_text(yaml.safe_dump(graph))
     assert "hk_robot.node takes the place of node hk_sim: name it so" in refused_at_once(
         tmp_path / "r5", "--config", str(CONFIG), "--graph", str(tmp_path / "g.yaml"), "--realtime")
+    # A robot keeps its own pace: the simulator's --factor is refused, not recorded and ignored.
+    assert "--factor is the simulator's, and " in refused_at_once(
+        tmp_path / "r6", "--config", str(CONFIG), "--graph", str(GRAPH), "--realtime", "--factor", "4")
+    bad.write_text(text.replace("    pose_topic: /odom", "    pose_topic: /odom\n    realtime_factor: 4.0"))
+    assert "unknown key(s) 'realtime_factor'" in refused_at_once(
+        tmp_path / "r7", "--config", str(bad), "--graph", str(GRAPH), "--realtime")
 
 
 @pytest.mark.graph
@@ -124,8 +130,9 @@ def test_the_mujoco_robot_refuses_a_fault_it_does_not_have_in_one_line():
 
 @pytest.mark.graph
 @pytest.mark.timeout(300)
-@pytest.mark.parametrize("stop", ["hk_pre", "hk_h1", "hk_post", "hk_h2", "interrupt"])
+@pytest.mark.parametrize("stop", ["hk_sim", "hk_pre", "hk_h1", "hk_post", "hk_h2", "interrupt"])
 def test_the_robot_gets_zero_commands_when_a_node_dies_or_the_run_is_interrupted(tmp_path, stop):
+    """hk_sim is the bridge itself, killed hard: the supervisor commands zero on the robot's topic."""
     import os
     import signal
     import time

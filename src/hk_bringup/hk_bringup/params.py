@@ -71,6 +71,8 @@ class ExperimentConfig:
     h1_controller: str = "homeokinetic"
     # Node-only parameters the file set (e.g. hk_h1's state_period), per node: the graph's nodes get them too.
     node_params: Mapping[str, Mapping] = dataclasses.field(default_factory=dict)
+    # A project node in another's place (graph.ROLES: the robot bridge as hk_sim): its parameters, every one.
+    stand_ins: Mapping[str, NodeParams] = dataclasses.field(default_factory=dict)
 
     @property
     def paradigm(self) -> str:
@@ -128,13 +130,23 @@ class ExperimentConfig:
             return {"ros__parameters": {k: v for k, v in values.items() if v != []}}
         extra = {name: dict(self.node_params.get(name, {})) for name in SECTIONS}
         return {"/**": section({"seed": self.seed, "motors": list(self.motors), **as_dict(self.task)}),
-                "/**/hk_sim": section({**as_dict(self.sim), **extra["hk_sim"]}),
+                "/**/hk_sim": section(self._sim_section(extra["hk_sim"])),
                 "/**/hk_pre": section({**as_dict(self.prepost), **extra["hk_pre"]}),
                 "/**/hk_h1": section({"controller": self.h1_controller, **as_dict(self.h1),
                                       "learn_flag": bool(self.prepost.learning_hold), **extra["hk_h1"]}),
                 "/**/hk_post": section({**as_dict(self.prepost), **extra["hk_post"]}),
                 "/**/hk_h2": section({**as_dict(self.h2), "control_dt": self.sim.control_dt,
                                       "q_table_in": self.q_table_in, **extra["hk_h2"]})}
+
+    def _sim_section(self, extra: dict) -> dict:
+        """The simulator's section: the simulator's configuration, or with a stand-in in its place (the robot
+        bridge) what that node reads of it (its class's SIM_KEYS) and every parameter of its own, as it ran."""
+        stand_in = self.stand_ins.get("hk_sim")
+        if stand_in is None:
+            return {**as_dict(self.sim), **extra}
+        sim, own = as_dict(self.sim), as_dict(stand_in)
+        return {**{k: sim[k] for k in type(stand_in).SIM_KEYS}, **{k: v for k, v in own.items() if k not in HELD},
+                **{k: v for k, v in extra.items() if k in ROS_KEYS}}
 
     def dump(self, path: Path) -> None:
         write_atomic(path, yaml.safe_dump(self.to_params(), sort_keys=False))
@@ -298,7 +310,8 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
                           f"physics_dt * substeps ({configs['hk_sim'].control_dt})")
     cfg = ExperimentConfig(seed, configs["hk_sim"], task, configs["hk_h1"], configs["hk_pre"], h2,
                            params["hk_h2"].q_table_in, params["hk_h1"].controller,
-                           {n: values for n, values in node_params.items() if values})
+                           {n: values for n, values in node_params.items() if values},
+                           {n: params[n] for n, role in swapped.items() if isinstance(role, type)})
     if "learn_flag" in given["hk_h1"] and params["hk_h1"].learn_flag != bool(cfg.prepost.learning_hold):
         raise ConfigError(f"{where}: hk_h1 'learn_flag' must say whether the framework has a learning hold "
                           f"(hk_pre's learning_hold: {cfg.prepost.learning_hold}); leave it out, the run sets it")

@@ -70,6 +70,7 @@ from .recorder import (
     view_step,
 )
 from .results import summarize, write_run_dir, write_urdf
+from .robot_side import BRIDGE, RobotSide
 from .trajectory import Trajectory
 
 RECENT_S = 6.0          # the progress line's current rate: simulated over wall-clock time in about these seconds
@@ -169,6 +170,7 @@ class Supervisor:
                                     self.progress)
         self.rcl_node = None
         self.recorder = None                   # here, with one process per node
+        self.robot_side = None                 # with a robot: its bridge's lifecycle, and zero if the bridge dies
 
     # -- the run -----------------------------------------------------------------------------------------------
     def _note_signal(self, signum, frame) -> None:
@@ -223,6 +225,8 @@ class Supervisor:
                                                      namespace=self.namespace)
             executor = make_executor()
             executor.add_node(node)
+            if self.robot:
+                self.robot_side = RobotSide(node, self.cfg.stand_ins[BRIDGE], self.namespace)
             if not self.composed:
                 if self.viewer is not None:          # beside the recorder, which feeds it: no subscriber more
                     viewer = self.start_viewer(params)
@@ -244,7 +248,9 @@ class Supervisor:
                               f"ws://{self.viewer[0]}:{self.viewer[1]} (layout: {layout})")
             complete = self.watch(executor, t0)
         finally:
-            self.processes.stop(first="hk_sim" if self.robot else None)     # (a robot's wheels stop first)
+            if self.robot_side is not None:      # (a robot's wheels stop first, whether the bridge is alive or not)
+                self.robot_side.stop(lambda: executor.spin_once(timeout_sec=0.02), self.bridge_alive())
+            self.processes.stop(first=BRIDGE if self.robot else None)
             if self.recorder is not None:
                 self.finish_recording(executor)
                 self.recorder.close()
@@ -272,9 +278,10 @@ class Supervisor:
                 p["copied_from"] = original[p["name"]]
         doc = self.cfg.to_params()
         doc["/**"]["ros__parameters"]["stepping"] = self.stepping
-        doc["/**/hk_sim"]["ros__parameters"].update(max_steps=self.steps, realtime_factor=self.realtime_factor,
-                                                    gui=self.gui)
-        if "views" in self.without:
+        doc["/**/hk_sim"]["ros__parameters"]["max_steps"] = self.steps
+        if not self.robot:                   # (a robot keeps its own pace and has no window)
+            doc["/**/hk_sim"]["ros__parameters"].update(realtime_factor=self.realtime_factor, gui=self.gui)
+        if "views" in self.without and not self.robot:
             doc["/**/hk_sim"]["ros__parameters"]["standard_views"] = False
         doc["/**/hk_h2"]["ros__parameters"]["q_table_out"] = str((self.run_dir / "q_tables.json").resolve())
         if self.paradigm.framework:
@@ -388,12 +395,16 @@ class Supervisor:
         self.publishers_of = {t: list(names) for t, names in view.publishers.items()
                               if names and t != PARAMETER_EVENTS}       # (the steps' topics)
         self.published = set(self.publishers_of)
+        def turn() -> None:
+            self.processes.check()
+            self.spin(executor)
+        if self.robot_side is not None:
+            self.robot_side.activate(turn, deadline + 10)
         future = client.call_async(Trigger.Request())
         while not future.done():
             if time.monotonic() > deadline + 10:
                 raise GraphError("hk_sim did not answer its start request")
-            self.processes.check()
-            self.spin(executor)
+            turn()
         if not future.result().success:
             raise GraphError(f"hk_sim refused to start: {future.result().message}")
 
@@ -449,6 +460,11 @@ class Supervisor:
         import psutil
         self.rss_mb = {"nodes": self.processes.rss_mb(), "supervisor": psutil.Process().memory_info().rss / 2 ** 20}
         return True
+
+    def bridge_alive(self) -> bool:
+        """Whether the process that runs the robot bridge (its own, or the container) is still running."""
+        proc = self.processes.procs.get("container" if self.composed else BRIDGE)
+        return proc is not None and proc.poll() is None
 
     def cpu_so_far(self) -> dict[str, float]:
         """The CPU time each process of the run has used, in s: each node's (or the container's), this one's."""
@@ -535,11 +551,15 @@ class Supervisor:
                  for w, seen in self.schedule.coverage(steps + 1).items() if seen != "not reached"]
         now = self.recent.add(wall, sim_t)
         late = self.late_commands()
-        self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s simulated "
-                      f"({self.schedule.stage(steps)}), {now:5.1f}x real time now, "
+        # (on a robot the pace is the robot's: only the chain's own speed can help)
+        remedy = "the chain answers slower than the robot's control period" if self.robot else "lower --factor"
+        defect = self.robot and 0 <= self.cfg.sim.defect_time <= sim_t
+        self.progress(f"t = {sim_t:7.1f} / {self.steps * self.cfg.sim.control_dt:.0f} s "
+                      f"{'on the robot' if self.robot else 'simulated'} ({self.schedule.stage(steps)}"
+                      f"{', the defect in force' if defect else ''}), {now:5.1f}x real time now, "
                       f"{sim_t / max(wall, 1e-9):.1f}x on average"
                       + (f" (behind: {late} late commands held over, {late / max(steps, 1):.0%} of the steps; "
-                         f"lower --factor)" if late else "")
+                         f"{remedy})" if late else "")
                       + (f", goals: {', '.join(goals)}" if goals else ""))
 
     def late_commands(self) -> int | None:
