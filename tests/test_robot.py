@@ -66,6 +66,10 @@ def test_the_bridges_parameters_are_read_from_the_experiments_file_and_checked_b
     bad.write_text(text.replace("    pose_topic: /odom", "    pose_topic: /odom\n    realtime_factor: 4.0"))
     assert "unknown key(s) 'realtime_factor'" in refused_at_once(
         tmp_path / "r7", "--config", str(bad), "--graph", str(GRAPH), "--realtime")
+    # A defect of the robot's physics is the robot's to give: refused before anything starts, not by the node.
+    bad.write_text(text.replace("    defect_time: 1300.0", "    defect_time: 1300.0\n    defect: stuck_wheel"))
+    assert "node hk_sim: 'defect' = 'stuck_wheel' is not in what the bridge forwards" in refused_at_once(
+        tmp_path / "r8", "--config", str(bad), "--graph", str(GRAPH), "--realtime")
 
 
 @pytest.mark.graph

@@ -289,6 +289,10 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
         if isinstance(role, type):          # (its motors are the body's: what the run will give it)
             params[name] = build(role, {**given[name], "motors": configs["hk_sim"].motors}, f"{where}: node {name}",
                                  strict=True)
+            try:
+                params[name].check_sim(configs["hk_sim"])       # (what it reads of the simulator's section)
+            except ConfigError as err:
+                raise ConfigError(f"{where}: node {name}: {err}") from None
     if configs["hk_pre"] != configs["hk_post"]:
         differ = [k for k, v in as_dict(configs["hk_pre"]).items() if as_dict(configs["hk_post"])[k] != v]
         raise ConfigError(f"{where}: hk_pre and hk_post must share one pre/post configuration: "

@@ -13,6 +13,8 @@ from typing import ClassVar
 from hk_common.config import ConfigError, param
 from hk_sim.config import SteppingParams
 
+from .bridge import bridge_fault
+
 COMMAND_INTERFACES = ("forward", "cmd_vel", "joint_state")
 POSE_SOURCES = ("odometry", "pose_stamped")
 QOS_PROFILES = ("reliable", "sensor_data")
@@ -70,6 +72,11 @@ class BridgeParams(SteppingParams):
                                    "state and pose", lo=0.0, hi=3600.0, lo_open=True, read_only=True)
     estop_topic: str = param("/emergency_stop", "std_msgs/Bool: while true the wheels are held at zero",
                              read_only=True)
+
+    def check_sim(self, sim) -> None:
+        """ConfigError if the simulator's section ``sim`` (a SimConfig) asks for what the bridge cannot do: a
+        defect of the robot's physics (before anything starts, as the node would refuse it)."""
+        bridge_fault(sim)
 
     def validate(self) -> None:
         n = len(self.motors)
