@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-from hk_common.config import ConfigError
+from hk_common.config import ConfigError, nearest
 from hk_common.files import write_atomic
 from hk_common.inputs import load_yaml_file
 from hk_robot.config import BridgeParams
@@ -30,15 +30,26 @@ class NodeSpec:
 def load_graph(path: Path) -> tuple[str, list[NodeSpec]]:
     """Read a graph description (see config/graph.yaml); ConfigError names the file and the entry."""
     doc = load_yaml_file(path, "graph description")
-    if not isinstance(doc, dict) or set(doc) - {"namespace", "nodes"} or not isinstance(doc.get("nodes"), list):
-        raise ConfigError(f"{path}: expected keys 'namespace' and 'nodes' (a list)")
+    top = ("namespace", "nodes")
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{path}: expected a mapping with keys 'namespace' and 'nodes' (a list)")
+    unknown = sorted(map(str, set(doc) - set(top)))
+    if unknown:
+        raise ConfigError(f"{path}: unknown key(s) {', '.join(map(repr, unknown))}{nearest(unknown, top)}; a graph "
+                          f"description has: {', '.join(top)}")
+    if not isinstance(doc.get("nodes"), list):
+        raise ConfigError(f"{path}: 'nodes' must be a list of nodes")
     ns = doc.get("namespace", "/hk")
     if not isinstance(ns, str) or not ns.startswith("/"):
         raise ConfigError(f"{path}: 'namespace' must be an absolute name such as /hk")
-    nodes, known = [], set(NodeSpec.__dataclass_fields__)
-    for i, entry in enumerate(doc["nodes"]):
-        if not isinstance(entry, dict) or set(entry) - known or "name" not in entry:
-            raise ConfigError(f"{path}: node {i}: keys must be among {', '.join(sorted(known))}, with a name")
+    nodes, known = [], list(NodeSpec.__dataclass_fields__)
+    for i, entry in enumerate(doc["nodes"], 1):
+        if not isinstance(entry, dict) or "name" not in entry:
+            raise ConfigError(f"{path}: node {i} (counting from 1) must be a mapping with a 'name'")
+        unknown = sorted(map(str, set(entry) - set(known)))
+        if unknown:
+            raise ConfigError(f"{path}: node {entry['name']}: unknown key(s) {', '.join(map(repr, unknown))}"
+                              f"{nearest(unknown, known)}; a node has: {', '.join(known)}")
         if (entry.get("module") is None) == (entry.get("executable") is None):
             raise ConfigError(f"{path}: node {entry['name']}: give exactly one of 'module' or 'executable'")
         for key in ("remap", "params"):

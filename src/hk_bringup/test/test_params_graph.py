@@ -80,11 +80,14 @@ def test_a_graph_description_resolves_files_beside_it(tmp_path):
 
 
 @pytest.mark.parametrize("text, match", [
-    ("nodes: {}\n", "'nodes' \\(a list\\)"),
+    ("nodes: {}\n", "'nodes' must be a list of nodes"),
     ("namespace: hk\nnodes: []\n", "absolute name"),
     ("nodes:\n  - {name: a}\n", "exactly one of 'module' or 'executable'"),
     ("nodes:\n  - {name: a, module: m, executable: e}\n", "exactly one"),
-    ("nodes:\n  - {name: a, module: m, colour: red}\n", "keys must be among"),
+    ("nodes:\n  - {name: a, module: m, colour: red}\n", "node a: unknown key\\(s\\) 'colour'; a node has: name,"),
+    ("nodes:\n  - {name: hk_h1, modul: m}\n", "node hk_h1: unknown key\\(s\\) 'modul' \\(did you mean 'module'\\?\\)"),
+    ("namespce: /hk\nnodes: []\n", "unknown key\\(s\\) 'namespce' \\(did you mean 'namespace'\\?\\)"),
+    ("nodes:\n  - {module: m}\n", "node 1 \\(counting from 1\\) must be a mapping with a 'name'"),
     ("nodes:\n  - {name: a, module: m}\n  - {name: a, module: n}\n", "unique"),
     ("nodes:\n  - {name: a, module: m, remap: [x]}\n", "'remap' must be a mapping"),
     ("nodes: [\n", "malformed YAML"),
