@@ -27,6 +27,21 @@ def test_a_benchmark_writes_its_figures_with_their_provenance(tmp_path):
     assert json.loads((tmp_path / "all.json").read_text())["controller"] == kept["figures"]
 
 
+def test_a_benchmark_writes_under_runs_and_leaves_the_kept_figures_alone_unless_told_to_publish(tmp_path):
+    kept = [ROOT / "docs" / "bench" / "controller.json", ROOT / "README.md", ROOT / "docs" / "performance.md"]
+    before = [(p.read_bytes(), p.stat().st_mtime_ns) for p in kept]
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--only", "controller", "--steps", "50",
+                          "--repeats", "1", "--json", str(tmp_path / "all.json")], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert [(p.read_bytes(), p.stat().st_mtime_ns) for p in kept] == before
+    assert f"in {ROOT / 'runs' / 'bench'}, controller.json" in out.stdout and "NAME" not in out.stdout
+    assert json.loads((ROOT / "runs" / "bench" / "controller.json").read_text())["options"]["steps"] == 50
+    refused = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--publish", "--results",
+                              str(tmp_path)], capture_output=True, text=True, timeout=60)
+    assert refused.returncode == 2 and "--publish keeps the figures in docs/bench/" in refused.stderr
+
+
 def test_the_performance_tables_of_the_readme_and_docs_are_the_kept_figures():
     from benchmarks import BENCHES
     from benchmarks.tables import HEADLINES, tables_in
