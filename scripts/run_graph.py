@@ -208,6 +208,9 @@ def main(argv=None) -> int:
             raise ConfigError("--factor sets the pace of --realtime stepping; lock-step runs as fast as it can: "
                               "add --realtime, or leave --factor out")
         check_flags(args)
+        if args.gui and cfg.sim.engine != "pybullet":
+            raise ConfigError(f"--gui opens pybullet's window, and the run simulates in {cfg.sim.engine}: watch it "
+                              f"with --foxglove, or render it with --video FILE")
         if steers_a_robot(args.graph):
             for flag, given in (("--factor", args.factor is not None), ("--gui", args.gui)):
                 if given:

@@ -1,6 +1,7 @@
 """The packages import one way only: hk_common under hk_sim, hk_h1, hk_prepost and hk_h2, hk_view and hk_robot over
-hk_sim, hk_mujoco over none (a robot that knows nothing of the project), and hk_bringup over them all; and the
-paper's trajectories keep their sha256 (a change of any number shows here)."""
+hk_sim, hk_mujoco over none (a robot that knows nothing of the project, whose model the simulator's MuJoCo engine
+builds too), and hk_bringup over them all; and the paper's trajectories keep their sha256 (a change of any number
+shows here)."""
 import ast
 import hashlib
 from pathlib import Path
@@ -13,9 +14,9 @@ from hk_bringup.params import load_experiment
 from hk_bringup.results import trace_columns
 
 ROOT = Path(__file__).resolve().parents[1]
-ALLOWED = {"hk_common": set(), "hk_sim": {"hk_common"}, "hk_h1": {"hk_common"}, "hk_prepost": {"hk_common"},
-           "hk_h2": {"hk_common"}, "hk_view": {"hk_common", "hk_sim"}, "hk_robot": {"hk_common", "hk_sim"},
-           "hk_mujoco": set(),
+ALLOWED = {"hk_common": set(), "hk_sim": {"hk_common", "hk_mujoco"}, "hk_h1": {"hk_common"},
+           "hk_prepost": {"hk_common"}, "hk_h2": {"hk_common"}, "hk_view": {"hk_common", "hk_sim"},
+           "hk_robot": {"hk_common", "hk_sim"}, "hk_mujoco": set(),
            "hk_bringup": {"hk_common", "hk_sim", "hk_h1", "hk_prepost", "hk_h2", "hk_view", "hk_robot"}}
 
 

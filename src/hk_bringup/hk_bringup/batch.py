@@ -20,7 +20,7 @@ from hk_h1.controllers import CONTROLLERS
 from hk_h2.goal_controller import Decision, GoalController
 from hk_h2.qlearning import load_tables
 from hk_prepost.framework import Framework
-from hk_sim.world import Simulator
+from hk_sim.engines import simulator
 
 from .params import ExperimentConfig
 from .results import summarize, trace_columns, trace_row, write_run_dir
@@ -39,7 +39,7 @@ class Run:
 
     def __init__(self, cfg: ExperimentConfig):
         self.cfg = cfg
-        self.sim = Simulator(cfg.sim, cfg.task.goal_points)
+        self.sim = simulator(cfg.sim, cfg.task.goal_points)
         self.referee = GoalReferee(cfg.task, cfg.sim.control_dt)
         tables = load_tables(cfg.q_table_in, len(cfg.task.goal_points)) if cfg.q_table_in else None
         self.h2 = GoalController(cfg.h2, cfg.task, cfg.motors, cfg.sim.control_dt, derive_rng(cfg.seed, "h2"),

@@ -15,7 +15,8 @@ from hk_common.files import write_atomic
 MANIFEST = "manifest.json"
 FORMAT = 1
 # Libraries whose version changes a trajectory's numbers (each under the first distribution name installed).
-NUMERIC_LIBRARIES = {"numpy": ("numpy",), "pybullet": ("pybullet",), "rclpy": ("ros-jazzy-rclpy", "rclpy")}
+NUMERIC_LIBRARIES = {"numpy": ("numpy",), "pybullet": ("pybullet",), "mujoco": ("mujoco",),
+                     "rclpy": ("ros-jazzy-rclpy", "rclpy")}
 PROJECT_ROOT = Path(__file__).resolve().parents[3]      # (the repository, when installed from a checkout)
 
 

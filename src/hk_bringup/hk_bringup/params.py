@@ -39,6 +39,8 @@ from hk_h2.policy import SHIPPED_POLICY, LinearPolicy
 from hk_h2.qlearning import QTableError, load_tables
 from hk_prepost.config import PrePostConfig
 from hk_sim.config import SimConfig, SimNodeParams, all_sim_keys
+from hk_sim.engines import check_keys as check_engine_keys
+from hk_sim.engines import reads as engine_reads
 
 # Section (node name) -> the core configuration it holds (hk_h1: of the default controller, or of the one
 # its 'controller' key names), and the node's own parameters.
@@ -142,8 +144,8 @@ class ExperimentConfig:
         """The simulator's section: the simulator's configuration, or with a stand-in in its place (the robot
         bridge) what that node reads of it (its class's SIM_KEYS) and every parameter of its own, as it ran."""
         stand_in = self.stand_ins.get("hk_sim")
-        if stand_in is None:
-            return {**as_dict(self.sim), **extra}
+        if stand_in is None:            # (what the engine reads: a key of another engine is refused on reading)
+            return {**{k: v for k, v in as_dict(self.sim).items() if engine_reads(k, self.sim)}, **extra}
         sim, own = as_dict(self.sim), as_dict(stand_in)
         return {**{k: sim[k] for k in type(stand_in).SIM_KEYS}, **{k: v for k, v in own.items() if k not in HELD},
                 **{k: v for k, v in extra.items() if k in ROS_KEYS}}
@@ -285,6 +287,11 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
             fields, any_body = {f.name for f in dataclasses.fields(cls)}, all_sim_keys()
             values = {k: v for k, v in values.items() if k in fields or k not in any_body}
         configs[name] = build(cls, values, f"{where}: node {name}", strict=True)
+        if name == "hk_sim" and not role:
+            try:
+                check_engine_keys(values, configs[name])
+            except ConfigError as err:
+                raise ConfigError(f"{where}: node {name}: {err}") from None
     for name, role in swapped.items():
         if isinstance(role, type):          # (its motors are the body's: what the run will give it)
             params[name] = build(role, {**given[name], "motors": configs["hk_sim"].motors}, f"{where}: node {name}",

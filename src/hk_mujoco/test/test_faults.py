@@ -33,10 +33,10 @@ def test_degrade_scales_the_physics_and_healthy_restores_it():
     assert m.body_mass[base] == pytest.approx(mass)
     assert m.actuator_forcerange[robot.actuator[JOINTS[1]]][1] == pytest.approx(20 * force[0][1])
     robot.degrade(gains("floor_friction", 0, 0.0))
-    assert np.allclose(m.geom_friction[robot.gripping, 0], 0.5 * robot.healthy[1])
+    assert np.allclose(m.geom_friction[robot.gripping, 0], 0.5 * robot.healthy.friction)
     robot.degrade(HEALTHY)
     assert np.array_equal(m.actuator_forcerange, force) and np.array_equal(m.geom_friction[robot.gripping, 0],
-                                                                           robot.healthy[1])
+                                                                           robot.healthy.friction)
 
 
 def test_a_stuck_wheel_rests_while_the_others_drive():

@@ -14,10 +14,12 @@ from dataclasses import dataclass
 
 from hk_common.config import ConfigError, as_dict, build, param
 from hk_common.node_params import NodeParams
+from hk_mujoco.model import CONTACTS
 
 from .bodies import BODIES, body_class
 from .defects import DEFECTS, PAPER_DEFECT
 from .defects import check as check_defect
+from .engines import ENGINES
 
 # The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
 # centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.
@@ -61,6 +63,20 @@ class SimConfig:
     defect_strength: float = param(0.0, "the defect's strength where it has one (weak_motor, encoder_scaled, "
                                    "floor_friction: a fraction; heavy_chassis, sensor_noise: a factor); 0 = the "
                                    "defect's own (0.5, 3, 5)", lo=0.0)
+    engine: str = param("pybullet", "the physics engine (hk_sim.engines): pybullet, ODE's contacts modelled in "
+                        "Python (the paper's runs, every body); mujoco, the wheeled bodies in MuJoCo (docs/engines.md)",
+                        choices=tuple(ENGINES), read_only=True)
+    contact: str = param("slip", "engine mujoco: slip, ODE's force-dependent slip made with MuJoCo's means (the "
+                         "wheels' friction roughness x roughness, mujoco_slip_damping); mujoco, MuJoCo's own "
+                         "friction (mujoco_wheel_friction, mujoco_floor_friction)", choices=CONTACTS, read_only=True)
+    mujoco_slip_damping: float = param(1.8, "engine mujoco, contact slip: the direct-form damping (1/s) of the "
+                                       "wheel-floor contacts' friction dimensions, fitted to ODE's steady turn "
+                                       "(docs/engines.md)", lo=0.0, hi=1000.0, lo_open=True, read_only=True)
+    mujoco_wheel_friction: float = param(0.6, "engine mujoco, contact mujoco: the wheels' sliding friction (a "
+                                         "contact takes the larger of its two geoms')", lo=0.0, hi=10.0,
+                                         lo_open=True, read_only=True)
+    mujoco_floor_friction: float = param(0.3, "engine mujoco: the sliding friction of floor, walls, boxes and "
+                                         "chassis", lo=0.0, hi=10.0, lo_open=True, read_only=True)
 
     DISCRIMINATOR = "robot"         # the key that chooses the class (hk_common.config.build)
 
@@ -111,6 +127,9 @@ class SimConfig:
             raise ConfigError(f"'defect_motor' = {self.defect_motor} is no motor of the {self.robot} (0.."
                               f"{len(self.motors) - 1})")
         check_defect(self.defect, self.defect_motor, self.defect_strength, self.motors)
+        if self.engine == "mujoco":
+            from .mujoco_world import geometry
+            geometry(body_class(self.robot))            # (ConfigError for a body MuJoCo does not build here)
         lacking = DEFECTS[self.defect].physical - body_class(self.robot).DEGRADABLE
         if lacking:
             raise ConfigError(f"'defect' = {self.defect!r} changes the body's {', '.join(sorted(lacking))}, which "

@@ -21,8 +21,9 @@ from hk_common.spin import spin_node
 from hk_common.task import GoalReferee
 
 from .config import SimConfig, SimNodeParams, all_sim_keys
+from .engines import simulator
 from .views import StandardViews
-from .world import CommandError, Simulator
+from .world import CommandError
 
 RUNTIME_KEYS = {"defect_time"}
 
@@ -38,7 +39,7 @@ class SimNode(HkNode):
                                   f"{list(self.config.motors)}, got {list(self.params.motors)}")
         except ConfigError as err:
             raise SystemExit(f"{self.get_fully_qualified_name()}: bad parameters: {err}") from None
-        self.sim = Simulator(self.config, self.task.goal_points, gui=self.params.gui)
+        self.sim = simulator(self.config, self.task.goal_points, gui=self.params.gui)
         self.referee = GoalReferee(self.task, self.config.control_dt)
         self.pub_wheels = self.publisher("wheel_velocities")
         self.pub_pose = self.publisher("pose")
