@@ -4,7 +4,7 @@ pybullet (ODE's contacts modelled in Python), MuJoCo with ODE's force-dependent 
 own friction (contact mujoco) at the project's physics step, and the MuJoCo robot's (its own 0.005 s step).
 
     .venv/bin/python scripts/contact_table.py              # into runs/contact_table/
-    .venv/bin/python scripts/contact_table.py --publish    # ... and docs/engines_contact.csv, the table in docs/engines.md
+    .venv/bin/python scripts/contact_table.py --publish    # ... and docs/engines_contact.csv, docs/engines.md
 
 The manoeuvres: straight at command 1 (speed and wheel rates after 3 s); the steady turn at (0.3, 0.6, 0.3, 0.6)
 (the reference's: wheel rates, yaw rate and radius over 15-30 s); a left turn at H1's amplitude (0.30, 0.41);
