@@ -21,10 +21,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from benchmarks import BENCHES, RESULTS
+from benchmarks import BENCHES, RESULTS, engines
 from benchmarks.common import ROOT
 from benchmarks.contact import CONTACT_BEFORE, contact_child
-from benchmarks.tables import tables_in
+from benchmarks.tables import between, tables_in
 
 from hk_common.files import write_atomic
 
@@ -90,6 +90,11 @@ def main(argv=None) -> int:
         for page, readme in ((ROOT / "README.md", True), (ROOT / "docs" / "performance.md", False)):
             write_atomic(page, tables_in(page.read_text(), KEPT, readme))
         print("wrote the performance tables of README.md and docs/performance.md from docs/bench/")
+        if "engines" in ran:
+            figures = json.loads((KEPT / "engines.json").read_text())["figures"]
+            write_atomic(engines.PAGE, between(engines.PAGE.read_text(), engines.SPEED_START, engines.SPEED_END,
+                                               engines.speed_text(figures).rstrip("\n").split("\n")))
+            print("wrote the speed paragraph of docs/engines.md from docs/bench/engines.json")
     return 0
 
 

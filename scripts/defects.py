@@ -23,8 +23,15 @@ from pathlib import Path
 import numpy as np
 
 from hk_bringup.behaviour import ACTIONS, action_effects
-from hk_bringup.experiments import add_run_arguments, mean_sd, run_all, seeds_of, test_length, write_table
-from hk_bringup.params import QUICK
+from hk_bringup.experiments import (
+    add_run_arguments,
+    mean_sd,
+    run_all,
+    run_changes,
+    seeds_of,
+    test_length,
+    write_table,
+)
 from hk_bringup.results import columns, read_trace
 from hk_bringup.sweep import Sweep, Task, tasks_of
 from hk_common.files import write_atomic
@@ -67,7 +74,7 @@ def parse_args(argv=None):
 def sweep(args, form: str, variant: str | None = None, defects=None) -> Sweep:
     """The runs of a form (its paradigms under ``defects``, default all of --defects), or of p in a variant."""
     config, paradigms = FORMS[form]
-    changes = {"task": QUICK["task"], "sim": QUICK["sim"]} if args.quick else {}
+    changes = run_changes(args)
     if variant is not None:
         changes = {**changes, **VARIANTS[variant][1]}
         paradigms = ("p",)

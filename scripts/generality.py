@@ -34,12 +34,13 @@ from hk_bringup.experiments import (
     mann_whitney,
     median_run,
     run_all,
+    run_changes,
     seeds_of,
     spread,
     test_length,
     write_table,
 )
-from hk_bringup.params import QUICK, load_experiment
+from hk_bringup.params import load_experiment
 from hk_bringup.results import STEP_COLUMNS, columns, motor_columns, read_trace
 from hk_bringup.sweep import Sweep, Task, tasks_of
 from hk_common.files import write_atomic
@@ -88,7 +89,7 @@ def config_file(out: Path, form: str) -> Path:
 
 
 def sweep(args, form: str) -> Sweep:
-    changes = {"task": QUICK["task"], "sim": QUICK["sim"]} if args.quick else {}
+    changes = run_changes(args)
     return Sweep(args.out / form, tasks_of([], PARADIGMS, args.seeds), {"*": config_file(args.out, form)}, changes)
 
 

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from hk_bringup.batch import Run
-from hk_bringup.experiments import TABLE, add_run_arguments, write_table
-from hk_bringup.params import QUICK, load_experiment
+from hk_bringup.experiments import TABLE, add_run_arguments, run_changes, write_table
+from hk_bringup.params import load_experiment
 from hk_bringup.results import columns, motor_columns
 from hk_bringup.sweep import Sweep, Task, run_sweep
 from hk_common.files import write_atomic
@@ -74,7 +74,7 @@ def variant_tasks(config: Path, seeds) -> list[tuple[str, str, Task]]:
 def run_variants(args) -> list[dict]:
     """A row per run: the variant's row and column of the table, its parameters file, its summary; RuntimeError
     naming each run that failed."""
-    rows, changes = [], ({"task": QUICK["task"], "sim": QUICK["sim"]} if args.quick else {})
+    rows, changes = [], run_changes(args)
     for config in dict.fromkeys(file for file, _, _ in VARIANTS.values()):
         placed = variant_tasks(config, args.seeds)
         runs = Sweep(args.out / config.stem, list(dict.fromkeys(t for _, _, t in placed)), {"*": config}, changes)

@@ -7,6 +7,7 @@ paradigm), a results table and a Markdown report beside the paper's figures.
     .venv/bin/python scripts/reproduce.py --quick             # a short schedule, one seed: the smoke variant
     .venv/bin/python scripts/reproduce.py --graph --jobs 1    # every run through the real ROS 2 graph
     .venv/bin/python scripts/reproduce.py --scheduler tcp://HOST:8786   # on a dask cluster of your own
+    .venv/bin/python scripts/reproduce.py --engine mujoco --contact slip --publish   # on MuJoCo, into docs/ too
 
 It is the sweep of the paper's three paradigms (hk_bringup.sweep, as scripts/sweep.py), on dask.distributed.
 Resumable: a finished run (its summary.json says complete, for the same configuration) is kept and skipped on a
@@ -18,11 +19,23 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import sys
 import time
 from pathlib import Path
 
-from hk_bringup.experiments import TABLE, goals, mann_whitney, median_run, run_all, spread, test_length, write_table
+from hk_bringup.experiments import (
+    TABLE,
+    add_engine_arguments,
+    engine_changes,
+    goals,
+    mann_whitney,
+    median_run,
+    run_all,
+    spread,
+    test_length,
+    write_table,
+)
 from hk_bringup.params import QUICK, ExperimentConfig
 from hk_bringup.results import columns, read_trace
 from hk_bringup.sweep import SeedsArgument, Sweep, Task, tasks_of
@@ -52,9 +65,20 @@ def parse_args(argv=None):
     ap.add_argument("--graph", action="store_true", help="run every run through the ROS 2 graph")
     ap.add_argument("--obstacles", action="store_true", help="the variant with the four obstacle boxes of the "
                     "authors' archived code (the paper's arena, the default, is open)")
+    add_engine_arguments(ap)
+    ap.add_argument("--publish", action="store_true", help="with --engine mujoco: also its report, results and "
+                    "figures into docs/ (reproduction_mujoco_CONTACT.md, results_mujoco_CONTACT.csv, "
+                    "figure3_mujoco_CONTACT.png, figure2_mujoco_CONTACT.png)")
     args = ap.parse_args(argv)
+    args.engine_keys = engine_changes(args)
+    if args.publish and not args.engine_keys:
+        ap.error("--publish goes with --engine mujoco (the pybullet reproduction's pages are docs/reproduction.md "
+                 "and docs/reproduction_obstacles.md)")
+    args.contact = args.engine_keys.get("contact")
+    args.label = "" if args.engine == "pybullet" else f"mujoco_{args.contact}"
     if args.out is None:
-        args.out = ROOT / "runs" / ("reproduce_obstacles" if args.obstacles else "reproduce")
+        args.out = ROOT / "runs" / "_".join(filter(None, ["reproduce", args.label,
+                                                           "obstacles" if args.obstacles else ""]))
     if args.seeds is None:
         args.seeds = [1] if args.quick else list(range(1, args.runs + 1))
     return args
@@ -63,6 +87,8 @@ def parse_args(argv=None):
 def sweep(args) -> Sweep:
     """The reproduction as a sweep: the paper's paradigms x seeds, each paradigm's own parameters file."""
     changes = {"sim": {"obstacles_on": True}} if args.obstacles else {}
+    if args.engine_keys:
+        changes = {"sim": {**changes.get("sim", {}), **args.engine_keys}}
     if args.quick:
         changes = {"task": QUICK["task"], "sim": {**changes.get("sim", {}), **QUICK["sim"]}}
     files = {p: args.config_dir / ("paper.yaml" if p == "p" else f"paper_{p}.yaml") for p in args.paradigms}
@@ -121,11 +147,15 @@ def targets(results: list[dict], paradigms, obstacles: bool) -> list[tuple[str, 
     return out
 
 
+def engine_words(args) -> str:
+    return "pybullet" if args.engine == "pybullet" else f"MuJoCo, contact {args.contact} (docs/engines.md)"
+
+
 def report(path: Path, args, results: list[dict], wall: float) -> None:
-    lines = ["# Reproduction of figure 3", "",
+    lines = ["# Reproduction of figure 3" + ("" if args.engine == "pybullet" else f" on {engine_words(args)}"), "",
              f"{len(results)} runs ({', '.join(args.paradigms)} x seeds {args.seeds}), "
              f"{'quick schedule' if args.quick else 'the full schedule of the paper'}, "
-             f"{ARENA[args.obstacles]}, "
+             f"{ARENA[args.obstacles]}, the Nimm4 simulated in {engine_words(args)}, "
              f"{'through the ROS 2 graph' if args.graph else 'batch runner'}; "
              f"this invocation took {wall:.0f} s of wall time (runs already done are not rerun); the runs "
              f"took {sum(r['wall_s'] for r in results):.0f} s between them.", "",
@@ -162,7 +192,7 @@ def main(argv=None) -> int:
     wall = time.perf_counter() - t0
     write_atomic(args.out / "reproduction.json", json.dumps(
         {"paradigms": args.paradigms, "seeds": args.seeds, "quick": args.quick, "graph": args.graph,
-         "obstacles": args.obstacles,
+         "obstacles": args.obstacles, "engine": args.engine, "contact": args.contact if args.label else None,
          "configs": {p: str(args.config_dir / ("paper.yaml" if p == "p" else f"paper_{p}.yaml"))
                      for p in args.paradigms}, "wall_s": wall}, indent=2))
     write_table(args.out / "results.csv", results, TABLE)
@@ -170,7 +200,21 @@ def main(argv=None) -> int:
     figure2(args.out / "figure2.png", args, results)
     report(args.out / "report.md", args, results, wall)
     print(f"wrote {args.out}/results.csv, figure3.png, figure2.png, report.md ({wall:.0f} s)")
+    if args.publish:
+        publish(args, ROOT / "docs")
     return 0
+
+
+def publish(args, docs: Path) -> None:
+    """The report, its results and figures into ``docs``, named after the engine and contact."""
+    label = args.label
+    text = (args.out / "report.md").read_text()
+    for figure in ("figure3", "figure2"):
+        shutil.copyfile(args.out / f"{figure}.png", docs / f"{figure}_{label}.png")
+        text = text.replace(f"]({figure}.png)", f"]({figure}_{label}.png)")
+    write_atomic(docs / f"reproduction_{label}.md", text)
+    write_atomic(docs / f"results_{label}.csv", (args.out / "results.csv").read_text())
+    print(f"wrote docs/reproduction_{label}.md, results_{label}.csv, figure3_{label}.png, figure2_{label}.png")
 
 
 if __name__ == "__main__":

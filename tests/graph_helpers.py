@@ -33,6 +33,20 @@ def start_graph(run_dir: Path, *args: str, figure: bool = False) -> subprocess.P
                             start_new_session=True)
 
 
+def domain_for_a_robot(run_dir: Path) -> int:
+    """A ROS domain for a robot started by hand before its graph (which then takes it with --domain-id): free now,
+    and from the top of the supervisors' range, which they fill from the bottom, so that no run started meanwhile
+    takes it between the two."""
+    from hk_bringup.processes import DOMAINS, DomainLock, GraphError
+    for domain in reversed(DOMAINS):
+        try:
+            DomainLock(domain, run_dir).release()
+        except GraphError:
+            continue
+        return domain
+    raise AssertionError("no free ROS domain")
+
+
 def refused_at_once(run_dir: Path, *args: str) -> str:
     """run_graph.py's main with ``args`` and ``--run-dir run_dir``, in this process (a refusal happens before
     anything starts: no subprocess needed): it must return 2 at once with one error line, print nothing else, and

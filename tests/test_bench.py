@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from graph_helpers import ROOT
 
 
@@ -75,3 +77,16 @@ def test_the_work_by_node_is_the_batch_runners_step_by_part():
     # The physics is the step's dearest part; H1 its dearest node.
     assert figures["work_hk_sim_us"] > figures["work_hk_h1_us"] > max(figures["work_hk_pre_us"],
                                                                          figures["work_hk_post_us"])
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+def test_the_engines_benchmark_measures_its_figures_and_writes_its_paragraph(tmp_path):
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench.py"), "--only", "engines", "--graph-steps",
+                          "100", "--graph-rounds", "1", "--results", str(tmp_path), "--json", str(tmp_path / "a.json")],
+                         capture_output=True, text=True, timeout=280)
+    assert out.returncode == 0, out.stderr
+    figures = json.loads((tmp_path / "engines.json").read_text())["figures"]
+    assert figures["mujoco_batch_steps_per_s"] > 0 and 0 < figures["mujoco_core_vs_floor"] < 1.5
+    from benchmarks import engines
+    assert f"{figures['mujoco_vs_pybullet_batch']:.2f} times pybullet's" in engines.speed_text(figures)

@@ -1,6 +1,7 @@
 """Every command a config file's header gives runs as written (here on the quick schedule and a few hundred steps);
 on a robot, the run directory says what ran on the robot's side: the bridge's parameters, every one, and none of
-the simulator's that it ignores; and the defect of the defective test is said before the run starts."""
+the simulator's that it ignores; and the defect of the defective test is said before the run starts. (A simulated
+body's run is only run: its graph's tests are tests/test_graph.py's and tests/test_engines.py's.)"""
 import json
 import re
 import shlex
@@ -35,7 +36,7 @@ COMMANDS = header_commands()
 
 
 def test_the_config_headers_give_their_commands():
-    assert len(COMMANDS) >= 4 and all("--realtime" in c for c in COMMANDS if "graph.yaml" in c.split("--graph")[-1])
+    assert len(COMMANDS) >= 5 and all("--realtime" in c for c in COMMANDS if "--graph" in c)
     assert [c for c in COMMANDS if PLACEHOLDER in c] == [
         ".venv/bin/python scripts/run_graph.py --config my_robot.yaml --graph config/robot_graph.yaml --realtime "
         "--domain-id 42"]
@@ -58,6 +59,8 @@ def test_a_config_headers_command_runs_as_written(tmp_path, command):
     assert summary["complete"] and summary["steps"] == STEPS
     trace = read_trace(run_dir / "trajectory.csv")
     assert np.ptp(motor_columns(trace, "wheel")) > 0                      # the robot's wheels, read
+    if "--graph" not in args:                                             # a simulated body: no robot side
+        return
     sim = yaml.safe_load((run_dir / "config.yaml").read_text())["/**/hk_sim"]["ros__parameters"]
     # The robot's side as it ran: what the bridge reads of the simulator's section and every parameter of its own.
     own = [k for k in BridgeParams.__dataclass_fields__ if k not in ("seed", "stepping", "motors")]

@@ -169,3 +169,89 @@ def test_the_contact_page_is_its_csv_and_its_prose_holds_to_it(tmp_path):
     again = {r["setting"]: r for r in contact_table.read_rows(tmp_path / "docs" / "engines_contact.csv")}
     assert {k: {c: v for c, v in r.items() if c != "seconds"} for k, r in again.items()} == \
         {k: {c: v for c, v in r.items() if c != "seconds"} for k, r in rows.items()}       # deterministic
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(300)
+def test_the_study_scripts_take_the_engine_and_a_sweep_takes_it_in_its_grid(tmp_path):
+    import csv
+    import subprocess
+    import sys
+
+    import reproduce
+
+    from hk_bringup.experiments import run_changes
+    from hk_bringup.sweep import Sweep, Task
+    for contact in ("slip", "mujoco"):
+        assert reproduce.main(["--engine", "mujoco", "--contact", contact, "--quick", "--out",
+                               str(tmp_path / f"reproduce_mujoco_{contact}"), "--jobs", "1", "--paradigms", "p"]) == 0
+    args = reproduce.parse_args(["--engine", "mujoco", "--quick", "--out", str(tmp_path / "reproduce_mujoco_slip"),
+                                 "--paradigms", "p"])
+    run = reproduce.sweep(args).config(Task((), "p", 1))
+    assert (run.sim.engine, run.sim.contact) == ("mujoco", "slip")
+    assert "# Reproduction of figure 3 on MuJoCo, contact slip" in (
+        tmp_path / "reproduce_mujoco_slip" / "report.md").read_text()
+    (tmp_path / "docs").mkdir()
+    reproduce.publish(args, tmp_path / "docs")
+    published = (tmp_path / "docs" / "reproduction_mujoco_slip.md").read_text()
+    assert "](figure3_mujoco_slip.png)" in published and (tmp_path / "docs" / "figure3_mujoco_slip.png").exists()
+    with pytest.raises(SystemExit):
+        reproduce.parse_args(["--contact", "mujoco"])                      # a contact without its engine
+    # engine_study.py over those runs, into a copy of the docs' kept results
+    import shutil
+
+    import engine_study
+    for kept in (ROOT / "docs").glob("*.csv"):
+        shutil.copyfile(kept, tmp_path / "docs" / kept.name)
+    shutil.copyfile(ROOT / "docs" / "engines.md", tmp_path / "docs" / "engines.md")
+    assert engine_study.main(["--runs", str(tmp_path), "--out", str(tmp_path / "study"), "--publish"],
+                             docs=tmp_path / "docs") == 0
+    measured = engine_study.read(tmp_path / "docs" / "engines_behaviour.csv")
+    assert [(r["setting"], r["seed"]) for r in measured] == [("slip", "1"), ("mujoco", "1")]
+    assert "| MuJoCo, contact slip |" in (tmp_path / "docs" / "engines.md").read_text()
+    import defects
+    d = defects.parse_args(["--engine", "mujoco", "--contact", "mujoco", "--quick"])
+    assert run_changes(d)["sim"] == {"defect_time": 155.0, "engine": "mujoco", "contact": "mujoco"}
+    assert Sweep(tmp_path / "d", [Task((("sim.defect", "weak_motor"),), "p", 1)], {"*": ROOT / "config" /
+                 "paper.yaml"}, run_changes(d)).config(Task((("sim.defect", "weak_motor"),), "p", 1)).sim.engine \
+        == "mujoco"
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "sweep.py"), str(ROOT / "config" / "paper.yaml"),
+                          "--grid", "sim.engine=pybullet,mujoco", "--seeds", "1", "--quick", "--workers", "1",
+                          "--out", str(tmp_path / "sweep")], capture_output=True, text=True, timeout=240)
+    assert out.returncode == 0, out.stderr
+    rows = list(csv.DictReader(open(tmp_path / "sweep" / "results.csv")))
+    assert [r["sim.engine"] for r in rows] == ["pybullet", "mujoco"]
+
+
+def test_the_engines_page_says_what_its_kept_files_hold():
+    import engine_study
+    from benchmarks import engines
+    from benchmarks.tables import between
+    page = (ROOT / "docs" / "engines.md").read_text()
+    figures = json.loads((ROOT / "docs" / "bench" / "engines.json").read_text())["figures"]
+    assert between(page, engines.SPEED_START, engines.SPEED_END,
+                   engines.speed_text(figures).rstrip("\n").split("\n")) == page          # bench.py wrote it
+    assert between(page, engine_study.TABLE_START, engine_study.TABLE_END,
+                   engine_study.table(ROOT / "docs")) == page                            # engine_study.py wrote it
+    rows = engine_study.read(ROOT / "docs" / "engines_behaviour.csv")
+    pybullet = engine_study.read(ROOT / "docs" / "generality_behaviour.csv", {"form": "homeokinetic",
+                                                                            "paradigm": "p"})
+    slip = [r for r in rows if r["setting"] == "slip"]
+    # "p's turning actions turn this body about half as much", "goes straight a quarter of the time, 58 %"
+    ratio = np.mean([abs(engine_study.column(slip, f"yaw_{a}").mean() / engine_study.column(pybullet,
+                                                                                            f"yaw_{a}").mean())
+                     for a in ("left", "right")])
+    assert 0.3 < ratio < 0.6
+    assert 0.2 < engine_study.column(slip, "share_straight").mean() < 0.3
+    assert round(100 * engine_study.column(pybullet, "share_straight").mean()) == 58
+    # "p reaches about a third of its goals": against pybullet's, in the normal test
+    goals = {f: engine_study.column(engine_study.read(ROOT / "docs" / f), "goals_normal", "p").mean()
+             for f in ("results.csv", "results_mujoco_slip.csv")}
+    assert 0.25 < goals["results_mujoco_slip.csv"] / goals["results.csv"] < 0.45
+    # contact mujoco against the bridge study: "agree for h and m, and p reaches more through the bridge"
+    own, bridge = (engine_study.read(ROOT / "docs" / f) for f in ("results_mujoco_mujoco.csv", "robots_results.csv"))
+    for p in ("h", "m"):
+        assert engine_study.column(own, "goals_normal", p).mean() < 1 and \
+            engine_study.column(bridge, "goals_normal", p).mean() < 1
+    assert engine_study.column(bridge, "goals_normal", "p").mean() > engine_study.column(own, "goals_normal",
+                                                                                         "p").mean()

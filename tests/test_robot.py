@@ -102,10 +102,8 @@ def test_a_robot_started_by_hand_before_the_graph_is_steered_and_stopped_at_the_
     import os
     import signal
 
-    from hk_bringup.processes import DomainLock
-    lock = DomainLock(None, tmp_path)            # a domain no other run takes while this one holds it
-    domain = lock.domain_id
-    lock.release()
+    from graph_helpers import domain_for_a_robot
+    domain = domain_for_a_robot(tmp_path)
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
     robot = subprocess.Popen([sys.executable, "-m", "hk_mujoco.node", "--ros-args", "-p", "real_time_factor:=4.0",
                               "-p", "defect:=heavy_chassis", "-p", "defect_time:=10.0"],  # (a fault of its own)

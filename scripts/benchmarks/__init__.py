@@ -3,6 +3,7 @@ earlier one's figures: the controller's step is set beside the simulator's)."""
 from . import (  # noqa: F401  (importing a module registers its benchmarks)
     cli,
     contact,
+    engines,
     env,
     features,
     graph,

@@ -52,6 +52,15 @@ HEADLINES = {
     "cli": ("one hkros2.py call against a graph that is up", [
         ("node_list_s", "node list, s"), ("topic_list_s", "topic list"), ("param_get_s", "param get"),
         ("floor_node_discovery_s", "floor: seeing the graph's nodes")]),
+    "engines": ("the MuJoCo engine beside pybullet and its floor (MuJoCo alone), the graph on it beside its batch "
+                "runner", [
+        ("pybullet_batch_steps_per_s", "batch runner, control steps/s: pybullet"),
+        ("mujoco_batch_steps_per_s", "MuJoCo"), ("mujoco_vs_pybullet_batch", "MuJoCo / pybullet"),
+        ("mujoco_core_vs_floor", "MuJoCo core / MuJoCo alone"),
+        ("best_ratio_with_the_core_at_its_floor", "MuJoCo / pybullet with the core at its floor"),
+        ("mujoco_composed_vs_batch", "composed graph / batch on MuJoCo"),
+        ("mujoco_processes_vs_batch", "processes / batch"),
+        ("mujoco_30_runs_on_2_cores_s", "30 full runs on 2 cores, s")]),
     "contact": ("the contact model's rewrite: the batch runner against its sources before", [
         ("batch_speedup", "batch runner, x"), ("full_run_speedup", "a full run, x")]),
 }

@@ -1,5 +1,6 @@
-"""What the experiment scripts share (reproduce.py, hexapod.py): a sweep run to its rows, the goals of a paradigm,
-the median run, the tables and the Mann-Whitney lines of their reports. Imports no rclpy.
+"""What the experiment scripts share (reproduce.py, hexapod.py, defects.py, ...): their runs' options (seeds, the
+quick schedule, the engine), a sweep run to its rows, the goals of a paradigm, the median run, the tables and the
+Mann-Whitney lines of their reports. Imports no rclpy.
 
 A row is a run's summary (hk_bringup.results): paradigm, seed, goals_normal, goals_defect, ...
 """
@@ -13,7 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from hk_common.paradigms import PARADIGMS
+from hk_sim.engines import CONTACTS, ENGINES
 
+from .params import QUICK
 from .sweep import SeedsArgument, Sweep, run_sweep
 
 
@@ -30,12 +33,39 @@ TABLE = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "p
 
 def add_run_arguments(ap: argparse.ArgumentParser) -> None:
     """The options of an experiment script's runs: --seeds (default 1..10, 1 2 with --quick; ``seeds_of``),
-    --jobs, --scheduler, --quick."""
+    --jobs, --scheduler, --quick, and the engine (add_engine_arguments; ``run_changes``)."""
     ap.add_argument("--seeds", action=SeedsArgument, help="seeds, e.g. 1-10, 1,3,5 or 1 2 3 (default 1-10; 1 2 "
                     "with --quick)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count(), help="dask workers (default: one per core)")
     ap.add_argument("--scheduler", help="run on this dask scheduler (tcp://HOST:8786) instead of a local cluster")
     ap.add_argument("--quick", action="store_true", help="short schedule, two seeds unless --seeds is given")
+    add_engine_arguments(ap)
+
+
+def add_engine_arguments(ap: argparse.ArgumentParser) -> None:
+    """--engine and --contact: the physics engine every run simulates in (docs/engines.md)."""
+    ap.add_argument("--engine", choices=tuple(ENGINES), default="pybullet", help="the physics engine of every run "
+                    "(default pybullet, the paper's runs; mujoco: docs/engines.md)")
+    ap.add_argument("--contact", choices=CONTACTS, help="with --engine mujoco: its contact setting (default slip)")
+
+
+def engine_changes(args: argparse.Namespace) -> dict:
+    """The simulator's keys that --engine and --contact set (none for pybullet); SystemExit for a contact given
+    without the engine that has it."""
+    if args.engine == "pybullet":
+        if args.contact is not None:
+            raise SystemExit("error: --contact is the MuJoCo engine's: add --engine mujoco, or leave it out")
+        return {}
+    return {"engine": args.engine, "contact": args.contact or "slip"}
+
+
+def run_changes(args: argparse.Namespace) -> dict:
+    """The sections' changes of every run of an experiment script: the quick schedule (--quick) and the engine."""
+    changes = {"task": QUICK["task"], "sim": dict(QUICK["sim"])} if args.quick else {}
+    engine = engine_changes(args)
+    if engine:
+        changes["sim"] = {**changes.get("sim", {}), **engine}
+    return changes
 
 
 def seeds_of(args: argparse.Namespace) -> list[int]:

@@ -108,17 +108,20 @@ class MujocoRobot:
         return d.xpos[self.base].copy(), np.array([x, y, z, w]), rotation.T @ qvel[:3], qvel[3:].copy()
 
     def planar(self) -> tuple[float, float, float, float, float, float]:
-        """x, y (m), yaw (rad), vx, vy (m/s) and the yaw rate (rad/s), all in the world's frame."""
-        d = self.data
-        w, qx, qy, qz = d.xquat[self.base]
+        """x, y (m), yaw (rad), vx, vy (m/s) and the yaw rate (rad/s), all in the world's frame. (Each array read
+        once into floats: this runs every control step, and numpy's indexing of a few numbers costs more than
+        the arithmetic.)"""
+        d, b = self.data, self.base
+        w, qx, qy, qz = d.xquat[b].tolist()
+        vx, vy, _, ax, ay, az = d.qvel[self.free:self.free + 6].tolist()      # linear in the world, angular local
+        _, _, _, _, _, _, m6, m7, m8 = d.xmat[b].tolist()                       # body to world, row-major
+        x, y, _ = d.xpos[b].tolist()
         yaw = math.atan2(2.0 * (w * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-        qvel = d.qvel[self.free:self.free + 6]
-        rate = float(d.xmat[self.base][6:9] @ qvel[3:6])         # the local angular velocity's world z
-        x, y = d.xpos[self.base][:2]
-        return float(x), float(y), yaw, float(qvel[0]), float(qvel[1]), rate
+        return x, y, yaw, vx, vy, m6 * ax + m7 * ay + m8 * az
 
     def touching(self) -> bool:
         """Whether the robot touches anything but the floor (a wall, an obstacle)."""
         d, robot, floor = self.data, self.robot_geoms, self.floor
-        g1, g2 = d.contact.geom1[:d.ncon], d.contact.geom2[:d.ncon]
-        return any((a in robot) != (b in robot) and floor not in (a, b) for a, b in zip(g1.tolist(), g2.tolist()))
+        n = d.ncon
+        return n > 0 and any((a in robot) != (b in robot) and floor != a and floor != b
+                             for a, b in d.contact.geom[:n].tolist())

@@ -14,12 +14,11 @@ from dataclasses import dataclass
 
 from hk_common.config import ConfigError, as_dict, build, param
 from hk_common.node_params import NodeParams
-from hk_mujoco.model import CONTACTS
 
 from .bodies import BODIES, body_class
 from .defects import DEFECTS, PAPER_DEFECT
 from .defects import check as check_defect
-from .engines import ENGINES
+from .engines import CONTACTS, ENGINES
 
 # The boxes of the authors' archived code, a variant (the paper's arena is open, docs/physics.md): centre x,
 # centre y, size x, size y of each box; the boxes at (+-10, 0) block the side legs 1->2 and 3->0.

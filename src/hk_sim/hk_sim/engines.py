@@ -14,6 +14,7 @@ from __future__ import annotations
 import importlib
 
 from hk_common.config import ConfigError
+from hk_mujoco.model import CONTACTS  # noqa: F401  (the MuJoCo engine's contact settings, for the config's key)
 
 ENGINES = {"pybullet": "hk_sim.world:Simulator", "mujoco": "hk_sim.mujoco_world:MujocoSimulator"}
 # The simulator's keys that not every engine reads: key -> the (engine, MuJoCo contact) that read it (pybullet has
