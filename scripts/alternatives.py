@@ -6,7 +6,8 @@
     .venv/bin/python scripts/alternatives.py --variants s c --seeds 1 2 3 4 5 6 7 8 9 10
 
 Each variant is one config file of config/ (the full schedule of the paper); the table goes to stdout and to
-runs/alternatives.csv (``--publish``: docs/alternatives.csv, which docs/swapping.md cites). Any row can be
+runs/alternatives.csv (``--publish``: docs/alternatives.csv, which docs/swapping.md cites; ``--engine mujoco``:
+runs/alternatives_mujoco_CONTACT.csv, docs/engines.md). Any row can be
 repeated through the graph: `.venv/bin/python scripts/run_graph.py --config config/<variant>.yaml --seed N` gives
 the same numbers.
 """
@@ -20,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from hk_bringup.batch import run_batch
+from hk_bringup.experiments import add_engine_arguments, engine_changes
 from hk_bringup.params import load_experiment
 from hk_bringup.sweep import SeedsArgument
 
@@ -31,8 +33,9 @@ VARIANTS = {"p (paper: Q-learning over b, homeokinetic H1)": "paper.yaml", "H2 =
 
 
 def run_one(job):
-    name, seed = job
-    summary = run_batch(load_experiment(ROOT / "config" / VARIANTS[name], seed=seed))
+    name, seed, engine = job
+    cfg = load_experiment(ROOT / "config" / VARIANTS[name], seed=seed)
+    summary = run_batch(cfg.with_changes(sim=engine) if engine else cfg)
     return name, seed, summary["goals_normal"], summary["goals_defect"]
 
 
@@ -46,10 +49,15 @@ def parse_args(argv=None) -> argparse.Namespace:
                     f"variants and seeds not run now are kept)")
     ap.add_argument("--publish", action="store_true",
                     help=f"write the table the docs cite, {PUBLISHED.relative_to(ROOT)}")
+    add_engine_arguments(ap)
     args = ap.parse_args(argv)
     if args.publish and args.out:
         ap.error("--publish writes the docs' table: leave --out out")
-    args.out = PUBLISHED if args.publish else args.out or DEFAULT_OUT
+    args.engine_keys = engine_changes(args)
+    if args.engine_keys and args.publish:
+        ap.error("--publish writes the docs' table of pybullet's runs: give --engine mujoco its own --out")
+    engine_out = ROOT / "runs" / f"alternatives_mujoco_{args.engine_keys.get('contact')}.csv"
+    args.out = PUBLISHED if args.publish else args.out or (engine_out if args.engine_keys else DEFAULT_OUT)
     args.variants_named = [n for n in VARIANTS if not args.variants or any(
         n.endswith(f"({v})") or VARIANTS[n] == f"{v}.yaml" for v in args.variants)]
     if not args.variants_named:
@@ -60,7 +68,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 def main(argv=None) -> int:
     args = parse_args(argv)
     names = args.variants_named
-    jobs = [(name, seed) for name in names for seed in args.seeds]
+    jobs = [(name, seed, args.engine_keys) for name in names for seed in args.seeds]
     with mp.get_context("spawn").Pool(args.jobs) as pool:
         rows = pool.map(run_one, jobs)
     # The table keeps the rows of variants and seeds not run now.

@@ -255,3 +255,20 @@ def test_the_engines_page_says_what_its_kept_files_hold():
             engine_study.column(bridge, "goals_normal", p).mean() < 1
     assert engine_study.column(bridge, "goals_normal", "p").mean() > engine_study.column(own, "goals_normal",
                                                                                          "p").mean()
+
+
+def test_the_gymnasium_environment_and_the_alternatives_script_run_on_mujoco():
+    import alternatives
+    import gymnasium as gym
+
+    import hk_bringup.env  # noqa: F401  (registers hk/GoalEnv-v0)
+    from hk_sim.mujoco_world import MujocoSimulator
+    env = gym.make("hk/GoalEnv-v0", config=str(CONFIG))
+    env.reset(seed=1)
+    first = [env.step(np.array([0.5, 1.0]))[0].tolist() for _ in range(5)]
+    assert isinstance(env.unwrapped.run.sim, MujocoSimulator)
+    env.reset(seed=1)
+    assert [env.step(np.array([0.5, 1.0]))[0].tolist() for _ in range(5)] == first        # deterministic
+    env.close()
+    args = alternatives.parse_args(["--engine", "mujoco", "--contact", "mujoco"])
+    assert args.out.name == "alternatives_mujoco_mujoco.csv" and args.engine_keys["contact"] == "mujoco"

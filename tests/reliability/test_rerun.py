@@ -92,7 +92,7 @@ def test_the_manifest_lists_every_file_the_run_wrote_with_its_versions(shared_gr
             "robot.urdf"} <= set(manifest["files"])
     assert any(name.startswith("logs/") for name in manifest["files"])
     assert len(manifest["project"]["commit"]) == 40 and isinstance(manifest["project"]["modified"], bool)
-    assert set(manifest["libraries"]) == {"python", "numpy", "pybullet", "rclpy"}
+    assert set(manifest["libraries"]) == {"python", "numpy", "pybullet", "mujoco", "rclpy"}
     assert json.loads((run_dir / "status.json").read_text())["state"] == "complete"
 
 
