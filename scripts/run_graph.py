@@ -6,7 +6,7 @@ in lock-step, and tells you where the results are: the run directory (the README
 every file it holds).
 
 Exit status: 0 done, 1 the graph failed (a node died, discovery timed out) or --verify found a difference, 2 bad
-configuration (or a run directory in use or holding another run), 130 interrupted.
+configuration (or a run directory in use or holding another run), 130 stopped by a signal (Ctrl-C, SIGTERM).
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ from hk_bringup.params import QUICK, load_experiment
 from hk_bringup.processes import MAX_DOMAIN_ID
 from hk_bringup.readiness import parse_wait_for
 from hk_bringup.results import first_difference
-from hk_bringup.rundir import LOCK, claim_run_dir, refuse_interrupted
+from hk_bringup.rundir import LOCK, claim_run_dir, read_status, refuse_interrupted
 from hk_bringup.supervisor import GraphError, Supervisor
 from hk_bringup.video import make_video
 from hk_bringup.without import FEATURES, parse_without
@@ -113,18 +113,25 @@ def rerun_args(args) -> None:
         raise ConfigError(f"--rerun {run}: config.yaml has no /** and /**/hk_sim parameters") from None
     args.config, args.graph = run / "config.yaml", run / "graph.yaml"
     args.steps = args.steps or sim.get("max_steps") or None
+    state = (read_status(run) or {}).get("state")
+    if state in ("stopped", "failed") and (run / "summary.json").is_file():
+        reached = json.loads((run / "summary.json").read_text())["steps"]       # a stopped run's steps, not its plan
+        if args.steps is None or reached < args.steps:
+            print(f"note: {run} was {state} after {reached} steps (status.json): the rerun runs those {reached}",
+                  file=sys.stderr)
+            args.steps = reached
     args.realtime = args.realtime or common.get("stepping") == "realtime"
     if args.realtime and args.factor is None:
         args.factor = sim.get("realtime_factor")
 
 
-def check_recorded(run: Path, as_is: bool) -> None:
+def check_recorded(run: Path, as_is: bool, flag: str = "--rerun") -> None:
     """That ``run`` is what it ran: a run directory, not interrupted, its files those of its manifest, its
     executables those it recorded; ManifestError naming the first that is not (with ``as_is``, a warning on
     stderr), ConfigError if it is not a finished run directory."""
     for name in ("config.yaml", "graph.yaml"):
         if not (run / name).is_file():
-            raise ConfigError(f"--rerun {run}: no {name} (not a run directory of run_graph.py)")
+            raise ConfigError(f"{flag} {run}: no {name} (not a run directory of run_graph.py)")
     refuse_interrupted(run)
     warn = partial(print, file=sys.stderr)
     try:
@@ -189,7 +196,7 @@ def main(argv=None) -> int:
     try:
         if args.rerun:
             try:
-                check_recorded(args.rerun, args.as_is)
+                check_recorded(args.rerun, args.as_is, "--verify" if args.verify else "--rerun")
             except ManifestError as err:
                 if args.verify:
                     print(f"verify: {err}", file=sys.stderr)
@@ -255,8 +262,9 @@ def main(argv=None) -> int:
         print(f"partial results and node logs: {run_dir}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
-        claim.finish("stopped", error="interrupted by a signal")
-        print(f"interrupted; what was recorded so far is in {run_dir}", file=sys.stderr)
+        claim.finish("stopped", error="stopped by a signal")
+        print(f"stopped by a signal (status.json: stopped): what was recorded so far is in {run_dir}, its files "
+              f"whole (it needs no --finish); --verify {run_dir} reruns the steps it reached", file=sys.stderr)
         return 130
     except OSError as err:                      # a full or failing disk: the run's files are incomplete
         try:

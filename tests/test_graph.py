@@ -283,3 +283,25 @@ def test_the_learned_h2_runs_in_the_graph_by_one_line_and_equals_the_batch_runne
     assert np.array_equal(graph, batch)
     b = motor_columns(graph, "b")[600:]                   # set by the policy after the H1 minute
     assert len(np.unique(b.round(6), axis=0)) > 3
+
+
+@pytest.mark.timeout(240)
+def test_a_stopped_run_says_stopped_everywhere_and_verify_reruns_the_steps_it_reached(tmp_path):
+    with running_graph(tmp_path / "run", 200) as (proc, info, probe):
+        interrupt(proc)
+    assert proc.returncode == 130
+    err = proc.stderr.read()
+    assert "stopped by a signal (status.json: stopped)" in err and "it needs no --finish" in err
+    run = tmp_path / "run"
+    assert json.loads((run / "status.json").read_text())["state"] == "stopped"
+    reached = json.loads((run / "summary.json").read_text())["steps"]
+    assert reached == len(read_trace(run / "trajectory.csv")) >= 200
+    script = [sys.executable, str(ROOT / "scripts" / "run_graph.py")]
+    finish = subprocess.run([*script, "--finish", str(run)], capture_output=True, text=True, timeout=60)
+    assert finish.returncode == 2 and "not an interrupted run (it was stopped by a signal and ended whole; " \
+        "status.json: stopped)" in finish.stderr
+    verify = subprocess.run([*script, "--verify", str(run), "--run-dir", str(tmp_path / "again"), "--quiet",
+                             "--no-figure"], capture_output=True, text=True, timeout=200)
+    assert verify.returncode == 0, verify.stderr
+    assert f"was stopped after {reached} steps (status.json): the rerun runs those {reached}" in verify.stderr
+    assert f"identical to {run}'s ({reached} steps)" in verify.stdout

@@ -23,8 +23,10 @@ def finish_interrupted(run_dir: Path) -> tuple[dict, int | None]:
     run_dir = Path(run_dir)
     if interrupted(run_dir) is None:
         state = (read_status(run_dir) or {}).get("state", "no status.json")
-        raise ConfigError(f"{run_dir}: not an interrupted run ({state}); --finish finishes a run whose supervisor "
-                          f"died")
+        said = {"stopped": "it was stopped by a signal and ended whole", "complete": "it is complete",
+                "failed": "it failed and ended whole", "interrupted": "it was finished already"}.get(state, state)
+        raise ConfigError(f"{run_dir}: not an interrupted run ({said}; status.json: {state}): --finish finishes a "
+                          f"run whose supervisor died")
     claim = claim_run_dir(run_dir, resume=True)
     try:
         for name in ("config.yaml", "graph.yaml"):
