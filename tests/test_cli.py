@@ -36,10 +36,12 @@ def cli(run_dir, *args):
     return code, out
 
 
-def until_signal(run_dir, sig, seen: str, times: int, *args):
+def until_signal(run_dir, sig, seen: str, times: int, *args, target=None):
     """Run a verb that goes on until it is stopped; stop it with ``sig`` once ``times`` lines of its output have
-    held ``seen`` (not after a fixed time: on a loaded machine its start alone can take seconds)."""
-    proc = subprocess.Popen([sys.executable, HKROS2, "--run", str(run_dir), *args], stdout=subprocess.PIPE,
+    held ``seen`` (not after a fixed time: on a loaded machine its start alone can take seconds). ``target``: the
+    options that point at the graph (default --run RUN_DIR)."""
+    proc = subprocess.Popen([sys.executable, HKROS2, *(target or ("--run", str(run_dir))), *args],
+                            stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
     lines = queue.Queue()
     threading.Thread(target=lambda: [lines.put(line) for line in proc.stdout] + [lines.put(None)],
@@ -104,10 +106,20 @@ def test_echo_goes_on_until_ctrl_c_and_ends_quietly_with_ros2s_status(graph):
     assert code == 15 and out.count("---\n") >= 2 and "Traceback" not in err, err
 
 
-def test_echo_waits_for_a_topic_that_is_not_there_yet(graph):
-    code, out, err = until_signal(graph, signal.SIGINT, "WARNING", 1, "topic", "echo", "/hk/not_yet")
+def test_echo_waits_for_a_topic_that_is_not_there_yet_where_no_run_says_which_it_has(graph):
+    domain = json.loads((graph / "graph.json").read_text())["domain_id"]
+    code, out, err = until_signal(graph, signal.SIGINT, "WARNING", 1, "topic", "echo", "/hk/not_yet",
+                                  target=("--domain-id", str(domain)))
     assert code == 2 and "WARNING: topic [/hk/not_yet] does not appear to be published yet" in out, (out, err)
     assert "Traceback" not in err
+
+
+def test_echo_of_a_topic_the_run_does_not_have_is_answered_at_once_with_the_nearest(graph):
+    t0 = time.monotonic()
+    code, _, err = hkros2("--run", str(graph), "topic", "echo", "b")
+    assert code == 1 and f"topic [b] is not published, and the run of {graph} has no such topic (did you mean " \
+        "'/hk/b'?)" in err, err
+    assert time.monotonic() - t0 < 30.0
 
 
 def test_hz_reports_every_second_until_ctrl_c_with_ros2s_figures(graph):
@@ -181,8 +193,9 @@ def test_a_run_that_has_ended_is_refused_not_mistaken_for_the_graph_now_on_its_d
 
 def test_a_verb_waiting_for_a_mistyped_topic_stops_when_its_graph_ends(tmp_path):
     proc = start_graph(tmp_path, "--realtime", "--factor", "5", "--steps", "500")     # about 10 s
-    wait_graph_info(tmp_path, proc)
-    code, out, err = hkros2("--run", str(tmp_path), "topic", "echo", "/hk/bb", "--once")
+    info = wait_graph_info(tmp_path, proc)
+    code, out, err = hkros2("--domain-id", str(info["domain_id"]), "topic", "echo", "/hk/bb", "--once")
     assert proc.wait(timeout=60) == 0
     assert "WARNING: topic [/hk/bb] does not appear to be published yet (did you mean '/hk/b'?)" in out, out
-    assert code == 1 and err == f"the run of {tmp_path} has ended: stopped waiting for /hk/bb to be published\n"
+    assert code == 1 and err == f"every node of ROS domain {info['domain_id']} is gone: stopped waiting for " \
+        "/hk/bb to be published\n"

@@ -118,6 +118,12 @@ class Graph:
         if not types:
             self.wait_for_graph("topics")
             types = dict(self.node.get_topic_names_and_types()).get(topic)
+        known = self.expected.get("topics")
+        if not types and known and topic not in known:       # (--run: the run says which topics it has)
+            names = known | self.topics()
+            same = sorted(t for t in names if t.rsplit("/", 1)[-1] == topic.rsplit("/", 1)[-1])   # (b: /hk/b)
+            raise SystemExit(f"topic [{topic}] is not published, and the run of {self.run_dir} has no such topic"
+                             + (f" (did you mean '{same[0]}'?)" if same else nearest([topic], names)))
         if not types:
             print(f"WARNING: topic [{topic}] does not appear to be published yet"
                   f"{nearest([topic], self.topics())}", flush=True)
