@@ -38,7 +38,7 @@ from hk_bringup.experiments import (
 )
 from hk_bringup.params import QUICK, ExperimentConfig
 from hk_bringup.results import columns, read_trace
-from hk_bringup.sweep import SeedsArgument, Sweep, Task, tasks_of
+from hk_bringup.sweep import ParadigmsArgument, SeedsArgument, Sweep, Task, tasks_of
 from hk_common.files import write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,7 +55,8 @@ def parse_args(argv=None):
                     "runs/reproduce_obstacles with --obstacles)")
     ap.add_argument("--config-dir", type=Path, default=ROOT / "config",
                     help="where paper.yaml, paper_h.yaml and paper_m.yaml are")
-    ap.add_argument("--paradigms", nargs="+", default=["h", "p", "m"], choices=["h", "p", "m"])
+    ap.add_argument("--paradigms", action=ParadigmsArgument, among=("h", "p", "m"), default=["h", "p", "m"],
+                    help="h p m or h,p,m (default all three)")
     ap.add_argument("--seeds", action=SeedsArgument, help="seeds, e.g. 1-10, 1,3,5 or 1 2 3 (default 1..--runs)")
     ap.add_argument("--runs", type=int, default=10, help="runs per paradigm when --seeds is not given")
     ap.add_argument("--jobs", type=int, default=os.cpu_count(), help="dask workers of the local cluster (default: "

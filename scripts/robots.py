@@ -33,7 +33,7 @@ from hk_bringup.experiments import goals, mann_whitney, spread, write_table
 from hk_bringup.graph import load_run_config, users_sections
 from hk_bringup.params import load_experiment
 from hk_bringup.results import read_trace
-from hk_bringup.sweep import SeedsArgument
+from hk_bringup.sweep import ParadigmsArgument, SeedsArgument
 from hk_common.config import ConfigError
 from hk_common.files import write_atomic
 from hk_common.schedule import Schedule
@@ -69,7 +69,8 @@ def parse_args(argv=None):
     ap.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1; a composed graph keeps one core "
                     "busy, so on 2 cores --composed --jobs 2 uses both)")
     ap.add_argument("--quick", action="store_true", help="the quick schedule, two seeds unless --seeds is given")
-    ap.add_argument("--paradigms", nargs="+", choices=PARADIGMS, default=list(PARADIGMS), help="the paradigms "
+    ap.add_argument("--paradigms", action=ParadigmsArgument, among=PARADIGMS, default=list(PARADIGMS),
+                    help="the paradigms "
                     "to run (default all three)")
     ap.add_argument("--robot", metavar="KEY=VALUE", action="append", default=[], help="a parameter of the MuJoCo "
                     "robot's node for every run, e.g. wheel_friction=0.3 (repeatable; a variant of the robot, so "

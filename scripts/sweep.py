@@ -4,16 +4,16 @@
     .venv/bin/python scripts/sweep.py config/paper.yaml --grid h1.eps=0.05,0.1,0.2 --seeds 1-10 [--paradigms p,h,m]
                             [--graph] [--scheduler tcp://HOST:8786] [--workers N] [--out DIR] [--verify N]
 
-A grid key is ``section.name`` (sections sim, task, h1, prepost, h2) or a name that only one section has; the
-values are read as YAML. Without --scheduler a LocalCluster with one worker per core runs the tasks and is stopped
-at the end. Each task writes DIR/runs/<task>/ (the run directory, its summary.json the task's row); at the end
-DIR/results.csv (a row per task), DIR/goals.png (goals against each swept value, per paradigm, mean and spread
-over the seeds) and DIR/report.md (the best setting). Rerunning the same command skips the finished tasks;
-another sweep into the same DIR is refused (DIR/sweep.json names the sweep it holds); Ctrl-C leaves every
-finished row whole. --verify N then checks N finished tasks (spread over the list) as
-`run_graph.py --verify` does: its run directory is what its manifest says, and its run repeated from its own
-config.yaml into DIR/verify/<task>/ gives the same trajectory.csv byte for byte. Exit status: 0 every task done
-(and verified), 1 some failed or did not verify (listed), 2 a bad command.
+A grid key is ``section.name`` (sections sim, task, h1, prepost, h2, or as a parameters file names them, hk_sim,
+hk_h1, hk_pre, hk_post, hk_h2) or a name that only one section has; the values are read as YAML. Without
+--scheduler a LocalCluster with one worker per core runs the tasks and is stopped at the end. Each task writes
+DIR/runs/<task>/ (the run directory, its summary.json the task's row); at the end DIR/results.csv (a row per task),
+DIR/goals.png (goals against each swept value, per paradigm, mean and spread over the seeds) and DIR/report.md (the
+best setting). Rerunning the same command skips the finished tasks; another sweep into the same DIR is refused
+(DIR/sweep.json names the sweep it holds); Ctrl-C leaves every finished row whole. --verify N then checks N
+finished tasks (spread over the list) as `run_graph.py --verify` does: its run directory is what its manifest says,
+and its run repeated from its own config.yaml into DIR/verify/<task>/ gives the same trajectory.csv byte for byte.
+Exit status: 0 every task done (and verified), 1 some failed or did not verify (listed), 2 a bad command.
 """
 from __future__ import annotations
 
@@ -29,6 +29,7 @@ import numpy as np
 from hk_bringup.params import QUICK, load_experiment
 from hk_bringup.sweep import (
     ROW,
+    ParadigmsArgument,
     SeedsArgument,
     Sweep,
     Task,
@@ -41,7 +42,6 @@ from hk_bringup.sweep import (
 )
 from hk_common.config import ConfigError
 from hk_common.files import write_atomic
-from hk_common.paradigms import PARADIGMS
 
 SWEEP_FILE = "sweep.json"      # which sweep an --out holds: its tasks, the fingerprint of each configuration, the mode
 
@@ -52,7 +52,7 @@ def parse_args(argv=None):
     ap.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...", help="a swept key (repeatable)")
     ap.add_argument("--seeds", action=SeedsArgument, default=list(range(1, 11)),
                     help="seeds, e.g. 1-10, 1,3,5 or 1 2 3 (default 1-10)")
-    ap.add_argument("--paradigms", default=None, help="comma-separated (default: the config's own)")
+    ap.add_argument("--paradigms", action=ParadigmsArgument, help="p,h,m or p h m (default: the config's own)")
     ap.add_argument("--graph", action="store_true", help="every run through the ROS 2 graph")
     ap.add_argument("--quick", action="store_true", help="every task on the quick schedule (run_graph.py --quick)")
     ap.add_argument("--scheduler", help="address of a running dask scheduler (default: a LocalCluster here)")
@@ -69,11 +69,7 @@ def build(args) -> tuple[Sweep, list[tuple[str, list]]]:
     grid = [parse_grid(g) for g in args.grid]
     for key, _ in grid:
         grid_key(base, key)
-    paradigms = args.paradigms.split(",") if args.paradigms else [base.paradigm]
-    for p in paradigms:
-        if p not in PARADIGMS:
-            raise ConfigError(f"--paradigms: {p!r} is not one of {', '.join(PARADIGMS)}")
-    tasks = tasks_of(grid, paradigms, args.seeds)
+    tasks = tasks_of(grid, args.paradigms or [base.paradigm], args.seeds)
     return Sweep(args.out, tasks, {"*": args.config}, QUICK if args.quick else {}, graph=args.graph), grid
 
 

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import yaml
 
-from hk_common.config import ConfigError, specs
+from hk_common.config import ConfigError, nearest, specs
 from hk_common.files import write_atomic
 from hk_common.inputs import parse_yaml
 
@@ -42,6 +42,8 @@ RETRIES = 2                 # a task whose worker died is run again up to this m
 ROW = ("paradigm", "seed", "goals_normal", "goals_defect", "path_m_normal", "path_m_defect", "collisions_normal",
        "collisions_defect", "wall_s")
 SECTIONS = ("sim", "task", "h1", "prepost", "h2")
+# The parameters files' names for the sections (their nodes): a grid key may use either.
+NODE_SECTIONS = {"hk_sim": "sim", "hk_h1": "h1", "hk_pre": "prepost", "hk_post": "prepost", "hk_h2": "h2"}
 
 
 def fingerprint(cfg: ExperimentConfig) -> str:
@@ -51,19 +53,26 @@ def fingerprint(cfg: ExperimentConfig) -> str:
 
 # -- the grid ----------------------------------------------------------------------------------------------------
 def grid_key(cfg: ExperimentConfig, key: str) -> tuple[str, str]:
-    """(section, name) of a grid key: ``section.name`` (sim, task, h1, prepost, h2) or a name only one section
-    has. ConfigError naming the key if the configuration does not know it."""
+    """(section, name) of a grid key: ``section.name`` (sim, task, h1, prepost, h2, or the parameters file's node
+    names: hk_sim, hk_h1, hk_pre, hk_post, hk_h2) or a name only one section has. ConfigError naming the key, with
+    the nearest one, if the configuration does not know it."""
     owners = {s: {f.name for f in specs(type(getattr(cfg, s)))} for s in SECTIONS}
     section, _, name = key.rpartition(".")
+    section = NODE_SECTIONS.get(section, section)
     if section:
-        if section not in owners or name not in owners[section]:
-            raise ConfigError(f"grid key {key!r}: the configuration has no {name!r} in {section!r} "
-                              f"(sections: {', '.join(SECTIONS)})")
+        if section not in owners:
+            hint = nearest([section], [*SECTIONS, *NODE_SECTIONS])
+            raise ConfigError(f"grid key {key!r}: no section {section!r}{hint} (sections: {', '.join(SECTIONS)}, "
+                              f"or the nodes {', '.join(NODE_SECTIONS)})")
+        if name not in owners[section]:
+            raise ConfigError(f"grid key {key!r}: the configuration has no {name!r} in {section!r}"
+                              f"{nearest([name], owners[section])}")
         return section, name
     found = [s for s in SECTIONS if name in owners[s]]
     if not found:
-        raise ConfigError(f"grid key {key!r}: no section of the configuration has it (e.g. h1.eps, "
-                          f"h2.learning_rate, sim.wheel_speed)")
+        raise ConfigError(f"grid key {key!r}: no section of the configuration has it"
+                          f"{nearest([name], set().union(*owners.values()))} (e.g. h1.eps, h2.learning_rate, "
+                          f"sim.wheel_speed)")
     if len(found) > 1:
         raise ConfigError(f"grid key {key!r} is in {', '.join(found)}: write it as section.{key}")
     return found[0], name
@@ -115,6 +124,23 @@ class SeedsArgument(argparse.Action):
             setattr(namespace, self.dest, parse_seeds(values))
         except ValueError as err:
             parser.error(str(err))
+
+
+class ParadigmsArgument(argparse.Action):
+    """--paradigms P...: each word a paradigm or a comma list (p,h,m or p h m: every script takes both), among
+    ``among`` (default every paradigm)."""
+
+    def __init__(self, option_strings, dest, among=None, **kwargs):
+        from hk_common.paradigms import PARADIGMS
+        self.among = tuple(among or PARADIGMS)
+        super().__init__(option_strings, dest, nargs="+", metavar="PARADIGMS", **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        names = [p for word in values for p in word.split(",") if p]
+        unknown = [p for p in names if p not in self.among]
+        if unknown:
+            parser.error(f"--paradigms: {', '.join(map(repr, unknown))} is not one of {', '.join(self.among)}")
+        setattr(namespace, self.dest, list(dict.fromkeys(names)))
 
 
 @dataclass(frozen=True)
