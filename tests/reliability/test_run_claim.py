@@ -95,4 +95,5 @@ def test_a_run_killed_hard_is_interrupted_to_every_tool_and_finish_writes_what_i
     check_manifest(run_dir, leave_out=(LOCK,))
     assert script("bag_to_csv.py", run_dir / "bag").returncode == 0
     again = script("run_graph.py", "--finish", run_dir)
-    assert again.returncode == 2 and "not an interrupted run (interrupted)" in again.stderr
+    assert again.returncode == 2 and "not an interrupted run (it was finished already; status.json: interrupted)" \
+        in again.stderr

@@ -121,7 +121,9 @@ def read_bag(directory: Path, recover: bool = False):
     """
     path = Path(directory) / BAG_FILE
     if not path.is_file():
-        raise BagError(f"{directory}: no {BAG_FILE}")
+        hint = (f": that is a run directory; its bag is {Path(directory) / 'bag'}"
+                if (Path(directory) / "bag" / BAG_FILE).is_file() else "")
+        raise BagError(f"{directory}: no {BAG_FILE}{hint}")
     if recover:
         yield from _read_prefix(path)
         return

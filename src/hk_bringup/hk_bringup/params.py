@@ -59,6 +59,7 @@ TASK_KEYS = {f.name for f in dataclasses.fields(TaskConfig)}      # under /** on
 ROS_KEYS = {"use_sim_time"}                                        # what rclpy declares on every node itself
 # Node parameters the configuration holds in fields of its own, that the body defines, or that a run sets itself.
 HELD = {"seed", "controller", "control_dt", "q_table_in", "stepping", "motors", "learn_flag"}
+ROLE_NAMES = {"BridgeParams": "the robot bridge (hk_robot)"}       # a stand-in's parameters, named for a user
 
 
 @dataclasses.dataclass(frozen=True)
@@ -253,6 +254,10 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
     if path is not None:
         doc = load_yaml_file(path) or {}
     task_values, sections = parse_params(doc, where)
+    shared = _flatten((doc.get("/**") or doc.get("**") or {}).get("ros__parameters") or {}) if isinstance(
+        doc, Mapping) else {}
+    common = {k: v for k, v in shared.items() if k in {f.name for f in dataclasses.fields(NodeParams)}}
+    build(NodeParams, common, f"{where}: /**", strict=True)          # (named as /**'s, not the first node's)
     for name, values in sections.items():       # a key of another node's, set under this one: say whose it is
         if name in swapped:
             continue
@@ -273,8 +278,9 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
         if role:                    # a key of neither the node nor the section it reads: named, with the nearest
             unknown = sorted(set(values) - all_sim_keys())
             if unknown:
+                who = ROLE_NAMES.get(role.__name__, role.__name__)
                 raise ConfigError(f"{where}: node {name}: unknown key(s) {', '.join(map(repr, unknown))}"
-                                  f"{nearest(unknown, own | all_sim_keys())}; {role.__name__} has: {', '.join(own)}")
+                                  f"{nearest(unknown, own | all_sim_keys())}; {who} has: {', '.join(own)}")
         if not role:                # (a role's are checked below, with the body's motors)
             params[name] = build(node_class, node_only, f"{where}: node {name}", strict=True)
         node_params[name] = {k: v for k, v in {**node_only, **ros}.items() if k not in HELD}
@@ -309,7 +315,8 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
         raise ConfigError(f"{where}: 'seed' differs between nodes ({sorted(seeds)}); set it once under /**")
     seed = overrides.get("seed", seeds.pop())
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2 ** 32:
-        raise ConfigError(f"{where}: 'seed' must be an integer in [0, 2^32), got {seed!r}")
+        named = "the seed given (--seed)" if "seed" in overrides else f"{where}: 'seed'"
+        raise ConfigError(f"{named} must be an integer in [0, 2^32), got {seed!r}")
     h2 = configs["hk_h2"]
     if overrides.get("paradigm") is not None:
         chosen = overrides["paradigm"]

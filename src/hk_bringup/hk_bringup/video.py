@@ -6,15 +6,19 @@ from pathlib import Path
 
 import numpy as np
 
+from hk_common.config import ConfigError
 from hk_common.schedule import Schedule
 from hk_view.video import render_video
 
+from .bag import BAG_FILE
 from .graph import load_run_config
 from .results import columns, read_trace
 
 
 def make_video(run_dir: Path, out: Path, speed: float = 10.0, start: float = 0.0, end: float | None = None,
                size: int = 720) -> int:
+    if not (run_dir / "config.yaml").is_file() and (run_dir / BAG_FILE).is_file():
+        raise ConfigError(f"{run_dir} is a run's bag folder: give its run directory, {run_dir.parent}")
     cfg = load_run_config(run_dir / "config.yaml")
     trace = read_trace(run_dir / "trajectory.csv")
     t = columns(trace, "time")[:, 0]

@@ -96,7 +96,8 @@ def parse_yaml(text: str, where: str):
     except _Refused as err:
         raise ConfigError(f"{where}: refused: {err}") from None
     except yaml.YAMLError as err:               # (PyYAML's message spans lines: one line, as every error here)
-        raise ConfigError(f"{where}: malformed YAML: {' '.join(str(err).split())}") from None
+        said = " ".join(str(err).split()).replace('in "<unicode string>", ', "at ")      # (where names the file)
+        raise ConfigError(f"{where}: malformed YAML: {said}") from None
     except RecursionError:
         raise ConfigError(f"{where}: refused: nested too deeply") from None
 
