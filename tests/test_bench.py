@@ -89,4 +89,5 @@ def test_the_engines_benchmark_measures_its_figures_and_writes_its_paragraph(tmp
     figures = json.loads((tmp_path / "engines.json").read_text())["figures"]
     assert figures["mujoco_batch_steps_per_s"] > 0 and 0 < figures["mujoco_core_vs_floor"] < 1.5
     from benchmarks import engines
-    assert f"{figures['mujoco_vs_pybullet_batch']:.2f} times pybullet's" in engines.speed_text(figures)
+    said = " ".join(engines.speed_text(figures).split())
+    assert f"makes {figures['mujoco_vs_pybullet_batch']:.2f} (rounds" in said and "target 3: " in said

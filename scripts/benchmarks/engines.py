@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 import tempfile
+import textwrap
 from pathlib import Path
 
 import mujoco
@@ -15,29 +16,45 @@ CONFIGS = {"pybullet": ROOT / "config" / "paper.yaml", "mujoco": ROOT / "config"
 PAGE = ROOT / "docs" / "engines.md"
 SPEED_START = "<!-- engines speed: scripts/bench.py --only engines --publish -->"
 SPEED_END = "<!-- end of the engines speed -->"
-# docs/engines.md's paragraph on speed, its figures from the kept engines.json (bench.py --publish writes it).
-SPEED = """\
-The batch runner on MuJoCo makes {mujoco_vs_pybullet_batch:.2f} times pybullet's control steps a second (target 3),
-and its simulator core {mujoco_core_vs_floor:.2f} of MuJoCo alone (target 0.8); a full run of the paper's schedule
-takes {mujoco_full_run_s:.1f} s, so 30 of them on 2 cores {mujoco_30_runs_on_2_cores_min:.1f} minutes (target 10).
-Neither ratio target is met, and the first lies near a floor: of the batch runner's step on MuJoCo,
-{batch_besides_the_simulator_us_per_step:.0f} us are its work besides the simulator (H1, H2, the framework, the
-referee, the trace row), the same on either engine, and MuJoCo alone takes {mujoco_floor_us_per_step:.0f} us, so a
-core that cost no more than MuJoCo alone would make {best_ratio_with_the_core_at_its_floor:.2f} times pybullet's
-rate. What remains is the core's own {core_overhead_us:.0f} us a step (commands, sensors, noise, the observation),
-which 3x needs under {room_for_3x_us:.0f} us. The graph on MuJoCo makes {mujoco_composed_vs_batch:.2f} of its
-batch runner's steps composed and {mujoco_processes_vs_batch:.2f} with one process per node: a graph step costs
-what it costs on pybullet, beside a faster batch runner.
-"""
+TARGETS = {"mujoco_vs_pybullet_batch": 3.0, "mujoco_core_vs_floor": 0.8}
+
+
+def _rounds(figures: dict, key: str) -> tuple[float, float]:
+    """The lowest and highest round of a figure ("median [min, max]" in its _spread; the median alone if none)."""
+    spread = figures.get(f"{key}_spread")
+    if not spread:
+        return figures[key], figures[key]
+    low, high = spread.partition("[")[2].rstrip("]").split(",")
+    return float(low.replace(",", "")), float(high.replace(",", ""))
+
+
+def _verdict(figures: dict, key: str) -> str:
+    low, high = _rounds(figures, key)
+    median, target = figures[key], TARGETS[key]
+    met = "met in every round" if low >= target else "met by the median, not in every round" \
+        if median >= target else "not met"
+    return f"{median:.2f} (rounds {low:.2f} to {high:.2f}; target {target:g}: {met})"
 
 
 def speed_text(figures: dict) -> str:
-    """The paragraph of docs/engines.md on the engines' speed, from a kept engines.json's figures."""
-    pybullet_us = 1e6 / figures["pybullet_batch_steps_per_s"]
+    """docs/engines.md's paragraph on the engines' speed, from a kept engines.json's figures: each target judged
+    from them, and what bounds the ratio to pybullet."""
     rest, floor = figures["batch_besides_the_simulator_us_per_step"], figures["mujoco_floor_us_per_step"]
-    return SPEED.format(**figures, mujoco_30_runs_on_2_cores_min=figures["mujoco_30_runs_on_2_cores_s"] / 60,
-                        core_overhead_us=figures["mujoco_core_us_per_step"] - floor,
-                        room_for_3x_us=pybullet_us / 3 - rest - floor)
+    core = figures["mujoco_core_us_per_step"]
+    return textwrap.fill(" ".join([
+        f"The batch runner on MuJoCo makes {_verdict(figures, 'mujoco_vs_pybullet_batch')} times pybullet's control",
+        f"steps a second, its simulator core {_verdict(figures, 'mujoco_core_vs_floor')} of MuJoCo alone, and a full",
+        f"run of the paper's schedule takes {figures['mujoco_full_run_s']:.1f} s, so 30 of them on 2 cores "
+        f"{figures['mujoco_30_runs_on_2_cores_s'] / 60:.1f} minutes (target 10).",
+        f"What bounds the first ratio: of the batch runner's step on MuJoCo, {rest:.0f} us are its work besides the",
+        "simulator (H1, H2, the framework, the referee, the trace row), the same on either engine, and MuJoCo alone",
+        f"takes {floor:.0f} us, so a core that cost no more than MuJoCo alone would make "
+        f"{figures['best_ratio_with_the_core_at_its_floor']:.2f} times pybullet's rate;",
+        f"the core's own {core - floor:.0f} us a step (commands, sensors, noise, the observation) is what is left to "
+        "take. The ratio varies from round to round mostly with pybullet's own speed.",
+        f"The graph on MuJoCo makes {figures['mujoco_composed_vs_batch']:.2f} of its batch runner's steps composed "
+        f"and {figures['mujoco_processes_vs_batch']:.2f} with one process per node:",
+        "a graph step costs what it costs on pybullet, beside a faster batch runner."]), 115) + "\n"
 
 
 @bench
