@@ -19,9 +19,8 @@ from hk_mujoco.robot import MujocoRobot
 
 from .bodies import body_class
 from .bodies.wheels import WheeledBody
+from .core import Observation, SimulatorCore
 from .defects import HEALTHY, fault
-from .noise import ColouredNoise
-from .world import Observation, check_commands
 
 
 def geometry(body: type) -> Geometry:
@@ -44,7 +43,7 @@ def model_params(cfg) -> ModelParams:
                        obstacles=tuple(cfg.boxes[4:]))
 
 
-class MujocoSimulator:
+class MujocoSimulator(SimulatorCore):
     """MuJoCo world of one wheeled robot (no window: ``gui`` is refused)."""
 
     def __init__(self, cfg, goals=(), gui: bool = False):
@@ -57,65 +56,35 @@ class MujocoSimulator:
         self.motors = self.body_class.MOTORS
         self.robot = MujocoRobot(model_params(cfg), geometry(self.body_class))
         self.fault = fault(cfg.defect, cfg.defect_motor, cfg.defect_strength, self.motors)
-        self._degraded = False
-        self.step_count = 0
-        self.noise = None
 
     def reset(self, seed: int) -> Observation:
         """The robot at rest at the start, every fault undone, and the noise seeded."""
         cfg = self.cfg
         self.robot.reset(cfg.start_x, cfg.start_y, cfg.start_yaw)
-        self.robot.degrade(Gains({}, {}, {}))
-        self.noise = ColouredNoise(len(self.motors), cfg.noise_strength, cfg.noise_tau, np.random.default_rng(seed))
-        self.step_count = 0
-        self._degraded = False
-        return self._observe(self._defect_active())
-
-    def step(self, commands) -> Observation:
-        """Apply motor commands in [-1, 1] (clipped; in the body's motor order) for one control step, the defect
-        acting from defect_time as in the pybullet world."""
-        if self.noise is None:
-            raise RuntimeError("MujocoSimulator.step: reset(seed) it first")
-        cmd = check_commands(commands, self.motors)
-        defect = self._defect_active()
-        if defect != self._degraded:
-            self.robot.degrade(self._gains(self.fault if defect else HEALTHY))
-            self._degraded = defect
-        if defect:
-            cmd = [c * g for c, g in zip(cmd, self.fault.command_gain)]
-        speed = self.cfg.wheel_speed
-        self.robot.command_all([c * speed for c in cmd])
-        self.robot.step(self.cfg.substeps)
-        self.step_count += 1
-        return self._observe(defect)
-
-    @property
-    def time(self) -> float:
-        return self.step_count * self.cfg.control_dt
+        self._degrade(HEALTHY)
+        return self._started(seed)
 
     def close(self) -> None:
         pass                                # (MuJoCo's model and data are freed with the object)
 
-    def __enter__(self):
-        return self
+    # -- the engine's part of the step (hk_sim.core) ------------------------------------------------------------
+    def _actuate(self, commands) -> None:
+        speed = self.cfg.wheel_speed
+        self.robot.command_all([c * speed for c in commands])
+        self.robot.step(self.cfg.substeps)
 
-    def __exit__(self, *exc):
-        self.close()
+    def _degrade(self, fault) -> None:
+        self.robot.degrade(self._gains(fault))
 
     def _gains(self, f) -> Gains:
         """A fault's physical part (hk_sim.defects.Fault) in the MuJoCo robot's terms."""
         force = dict(zip(self.robot.joints, f.torque_gain)) if f.torque_gain else {}
         return Gains({}, {}, force, friction=f.floor_gain, mass=f.mass_gain)
 
-    def _defect_active(self) -> bool:
-        return 0.0 <= self.cfg.defect_time <= self.time + 1e-9
-
     def _observe(self, defect: bool) -> Observation:
         positions, rates, torques = self.robot.joint_states()
         speed = self.cfg.wheel_speed
-        sensed = [r / speed for r in rates]
-        wheel = np.array([v * g for v, g in zip(sensed, self.fault.reading_gain)] if defect else sensed)
-        wheel += self.noise.sample() * self.fault.noise_gain if defect else self.noise.sample()
+        wheel = self._sensed([r / speed for r in rates], defect)
         x, y, yaw, vx, vy, wz = self.robot.planar()
         return Observation(self.step_count, self.time, wheel, np.array([x, y, yaw]), np.array([vx, vy, wz]),
                            self.robot.touching(), defect, (tuple(positions), tuple(rates), tuple(torques)))
