@@ -52,7 +52,8 @@ def parse_args(argv=None):
     ap.add_argument("--seed", type=int, help="override the config's seed")
     ap.add_argument("--quick", action="store_true", help="the quick schedule: the paper's phases, each much "
                     "shorter (H1 alone 20 s, learning to 60 s, tests of 60 s at 90 s and 160 s, the defect at 155 s): "
-                    "220 simulated seconds that count goals in both tests")
+                    "220 simulated seconds that count goals in both tests: enough to see everything work, too short "
+                    "to show the paper's results (its tests last ten minutes)")
     ap.add_argument("--no-defect", action="store_true", help="no defect at all: the defective test runs on the body "
                     "as it is (on a robot, its wheels wired as they are)")
     ap.add_argument("--steps", type=int, help="stop after this many control steps; one step is 0.1 s of simulated "
