@@ -144,6 +144,12 @@ def test_the_graph_on_mujoco_is_bit_for_bit_the_batch_runner_in_both_modes(tmp_p
         graph = read_trace(tmp_path / mode / "trajectory.csv")
         assert graph.shape == batch.shape and np.array_equal(graph, batch), mode
     assert len({tuple(b) for b in motor_columns(batch, "b")}) > 1       # H2 steered: b changed during the run
+    import subprocess
+    import sys
+    verify = subprocess.run([sys.executable, str(ROOT / "scripts" / "run_graph.py"), "--verify",
+                             str(tmp_path / "processes"), "--run-dir", str(tmp_path / "verify"), "--quiet",
+                             "--no-figure"], capture_output=True, text=True, timeout=200)
+    assert verify.returncode == 0 and "identical" in verify.stdout, verify.stderr
 
 
 def test_the_contact_page_is_its_csv_and_its_prose_holds_to_it(tmp_path):

@@ -241,3 +241,15 @@ def test_its_faults_are_the_simulators_by_name_and_strength():
     from hk_sim.defects import BRAKE_GAIN, DEFECTS
     assert {n: (d.strength, None if d.strength is None else d.bounds) for n, d in DEFECTS.items()} == STRENGTHS
     assert ROBOT_BRAKE == BRAKE_GAIN
+
+
+def test_the_progress_line_on_a_robot_names_what_can_help_and_the_defect_in_force(tmp_path):
+    from hk_bringup.supervisor import Supervisor
+    cfg = load_experiment(CONFIG, swapped=users_sections(GRAPH)).with_changes(sim={"defect_time": 0.0})
+    said = []
+    sup = Supervisor(cfg, tmp_path / "run", GRAPH, stepping="realtime", progress=said.append)
+    sup.reports["hk_sim"] = {"late_commands": "5"}
+    sup.trajectory.newest = 100
+    sup.report(0.0)
+    assert "on the robot" in said[-1] and "the defect in force" in said[-1]
+    assert "the chain answers slower than the robot's control period" in said[-1] and "--factor" not in said[-1]

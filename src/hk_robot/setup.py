@@ -20,6 +20,7 @@ setup(
     entry_points={
         'console_scripts': [
             'bridge_node = hk_robot.node:main',
+            'kinematic_robot = hk_robot.kinematic_robot:main',
         ],
     },
 )
