@@ -186,6 +186,8 @@ def parse_params(doc, where: str) -> tuple[dict, dict[str, dict]]:
     for key in set(shared) - TASK_KEYS:
         if not any(key in keys for keys in known.values()):
             raise ConfigError(f"{where}: /**: unknown key '{key}': no node has it")
+    every_node = {f.name for f in dataclasses.fields(NodeParams)}     # (a bad one named as /**'s, not a node's)
+    build(NodeParams, {k: v for k, v in shared.items() if k in every_node}, f"{where}: /**", strict=True)
     task = {k: v for k, v in shared.items() if k in TASK_KEYS}
     return task, {name: {**{k: v for k, v in shared.items() if k in known[name]}, **values}
                   for name, values in sections.items()}
@@ -254,10 +256,6 @@ def load_experiment(path: str | Path | None = None, swapped: Mapping[str, Mappin
     if path is not None:
         doc = load_yaml_file(path) or {}
     task_values, sections = parse_params(doc, where)
-    shared = _flatten((doc.get("/**") or doc.get("**") or {}).get("ros__parameters") or {}) if isinstance(
-        doc, Mapping) else {}
-    common = {k: v for k, v in shared.items() if k in {f.name for f in dataclasses.fields(NodeParams)}}
-    build(NodeParams, common, f"{where}: /**", strict=True)          # (named as /**'s, not the first node's)
     for name, values in sections.items():       # a key of another node's, set under this one: say whose it is
         if name in swapped:
             continue
